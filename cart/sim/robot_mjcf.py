@@ -1,0 +1,77 @@
+"""Load an existing (Menagerie-style) quadruped MJCF as a CART robot ``MjSpec``.
+
+Torque motors are replaced by position servos with the config's gains, the free joint,
+keyframes, lights and sensors of the file are dropped (the arena attaches the walker and
+CART adds its own instrumentation), and every colliding geom is set to touch terrain only.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import mujoco
+
+from cart.config.schema import RobotConfig
+from cart.errors import ConfigError
+from cart.sim.instrumentation import ROBOT_CONTACT, instrument_robot
+
+
+def resolve_model_path(path: str) -> Path:
+    """A filesystem path, or ``pkg://package/relative/path`` inside an installed package."""
+    if path.startswith("pkg://"):
+        package, _, rel = path[len("pkg://"):].partition("/")
+        spec = importlib.util.find_spec(package)
+        if spec is None or not spec.submodule_search_locations:
+            raise ConfigError(
+                f"robot.mjcf.path: package {package!r} is not installed "
+                f"(install the robots extra: pip install -e '.[robots]')"
+            )
+        resolved = Path(next(iter(spec.submodule_search_locations))) / rel
+    else:
+        resolved = Path(path).expanduser()
+    if not resolved.is_file():
+        raise ConfigError(f"robot.mjcf.path: MJCF file not found: {resolved}")
+    return resolved
+
+
+def load_mjcf_robot(cfg: RobotConfig) -> mujoco.MjSpec:
+    from cart.sim.robot_builder import robot_names  # one place defines the name map
+
+    if cfg.mjcf is None:
+        raise ConfigError("robot.mjcf: required when robot.source=mjcf")
+    path = resolve_model_path(cfg.mjcf.path)
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except Exception as err:  # mujoco raises ValueError with the parser's message
+        raise ConfigError(f"robot.mjcf.path: cannot parse {path}: {err}") from err
+    spec.compiler.degree = False
+    _absolute_asset_paths(spec, path.parent)
+    for element in [*spec.actuators, *spec.sensors, *spec.keys, *spec.lights]:
+        spec.delete(element)
+    trunk = spec.body(cfg.mjcf.trunk_body)
+    if trunk is not None:
+        for joint in list(trunk.joints):
+            if joint.type == mujoco.mjtJoint.mjJNT_FREE:
+                spec.delete(joint)
+        trunk.pos = [0.0, 0.0, 0.0]
+    for geom in spec.geoms:
+        if geom.contype or geom.conaffinity:
+            geom.contype, geom.conaffinity = ROBOT_CONTACT["contype"], ROBOT_CONTACT["conaffinity"]
+            geom.priority = 0  # terrain surfaces own the contact parameters
+    instrument_robot(spec, cfg, robot_names(cfg))
+    return spec
+
+
+def _absolute_asset_paths(spec: mujoco.MjSpec, model_dir: Path) -> None:
+    """Make mesh and texture files absolute, so the spec survives an XML round trip."""
+    mesh_dir = model_dir / (spec.meshdir or "")
+    tex_dir = model_dir / (spec.texturedir or "")
+    for mesh in spec.meshes:
+        if mesh.file:
+            mesh.file = str((mesh_dir / mesh.file).resolve())
+    for tex in spec.textures:
+        if tex.file:
+            tex.file = str((tex_dir / tex.file).resolve())
+    spec.meshdir = ""
+    spec.texturedir = ""

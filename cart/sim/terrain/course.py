@@ -1,0 +1,162 @@
+"""A terrain course: a row of heightfield tiles along +x with independent look and feel.
+
+The course keeps the exact height raster it was built from (one global grid; tiles
+share their edge columns) and the (visual class, physical class) of every tile, so
+observations and labels read the ground truth rather than probing the physics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from cart.config.schema import SurfaceLibrary, SurfacePair, TerrainConfig
+from cart.errors import ConfigError
+from cart.sim.instrumentation import TERRAIN_CONTACT
+from cart.sim.terrain.generators import GENERATORS
+
+_HFIELD_BASE = 0.2  # solid depth below each tile's lowest point (m)
+
+
+@dataclass(frozen=True)
+class Tile:
+    kind: str
+    x0: float
+    x1: float
+    col0: int  # first raster column (inclusive)
+    col1: int  # last raster column (inclusive, shared with the next tile)
+    visual: str
+    physical: str
+
+
+@dataclass
+class TerrainCourse:
+    heights: np.ndarray  # (ny, nx) metres; column j at x = x_origin + j * resolution
+    resolution: float
+    x_origin: float
+    y_origin: float
+    tiles: list[Tile]
+    difficulty: float
+    seed: int
+
+    @property
+    def length(self) -> float:
+        return (self.heights.shape[1] - 1) * self.resolution
+
+    @property
+    def start_x(self) -> float:
+        """Where the robot starts: the middle of the flat start tile."""
+        return 0.5 * (self.tiles[0].x0 + self.tiles[0].x1)
+
+    @property
+    def goal_x(self) -> float:
+        """The finish line: the start of the flat finish tile."""
+        return self.tiles[-1].x0
+
+    @property
+    def half_width(self) -> float:
+        return 0.5 * (self.heights.shape[0] - 1) * self.resolution
+
+    def height_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
+        """Bilinear interpolation of the raster (vectorised); outside it, the edge value."""
+        gx = (np.asarray(x, dtype=float) - self.x_origin) / self.resolution
+        gy = (np.asarray(y, dtype=float) - self.y_origin) / self.resolution
+        ny, nx = self.heights.shape
+        gx = np.clip(gx, 0.0, nx - 1.000001)
+        gy = np.clip(gy, 0.0, ny - 1.000001)
+        ix, iy = gx.astype(int), gy.astype(int)
+        tx, ty = gx - ix, gy - iy
+        h = self.heights
+        top = h[iy, ix] * (1 - tx) + h[iy, ix + 1] * tx
+        bottom = h[iy + 1, ix] * (1 - tx) + h[iy + 1, ix + 1] * tx
+        return top * (1 - ty) + bottom * ty
+
+    def tile_index(self, x: float) -> int:
+        for i, tile in enumerate(self.tiles):
+            if x < tile.x1:
+                return i
+        return len(self.tiles) - 1
+
+    def surface_at(self, x: float, y: float = 0.0) -> tuple[str, str]:
+        """(visual class, physical class) of the ground at (x, y)."""
+        tile = self.tiles[self.tile_index(x)]
+        return tile.visual, tile.physical
+
+
+def _pick(items: list, i: int, order: str, rng: np.random.Generator):
+    return items[i % len(items)] if order == "cycle" else items[int(rng.integers(len(items)))]
+
+
+def build_course(cfg: TerrainConfig, difficulty: float, seed: int) -> TerrainCourse:
+    """Generate the course raster and tile classes from a seed and a difficulty."""
+    for kind in cfg.kinds:
+        if kind not in GENERATORS:
+            raise ConfigError(f"terrain.kinds: unknown tile kind {kind!r}; allowed: {sorted(GENERATORS)}")
+    if cfg.order not in ("cycle", "random"):
+        raise ConfigError(f"terrain.order: {cfg.order!r}; allowed: cycle, random")
+    rng = np.random.default_rng(seed)
+    res = cfg.resolution
+    ny = int(round(cfg.width / res)) + 1
+    plan: list[tuple[str, float, SurfacePair]] = [("flat", cfg.start_length, cfg.start_surface)]
+    surfaces = list(cfg.surfaces) or [cfg.start_surface]
+    for i in range(cfg.num_tiles):
+        plan.append((_pick(cfg.kinds, i, cfg.order, rng), cfg.tile_length, _pick(surfaces, i, cfg.order, rng)))
+    plan.append(("flat", cfg.finish_length, cfg.start_surface))
+
+    columns: list[np.ndarray] = []
+    tiles: list[Tile] = []
+    level, col = 0.0, 0
+    for kind, length, surface in plan:
+        nx = int(round(length / res)) + 1
+        tile_heights = level + GENERATORS[kind](rng, ny, nx, res, difficulty, cfg.ranges)
+        level = float(tile_heights[:, -1].mean())
+        columns.append(tile_heights if not columns else tile_heights[:, 1:])
+        x0 = col * res
+        tiles.append(Tile(kind, x0, x0 + (nx - 1) * res, col, col + nx - 1, surface.visual, surface.physical))
+        col += nx - 1
+    heights = np.concatenate(columns, axis=1)
+    return TerrainCourse(heights, res, 0.0, -cfg.width / 2, tiles, difficulty, seed)
+
+
+def add_course_to_spec(spec: mujoco.MjSpec, course: TerrainCourse, library: SurfaceLibrary) -> None:
+    """One heightfield geom per tile, with its visual class's material and physical contact."""
+    for name in {t.visual for t in course.tiles}:
+        _add_visual_class(spec, name, library)
+    half_y = course.half_width
+    for i, tile in enumerate(course.tiles):
+        phys = library.physical.get(tile.physical)
+        if phys is None:
+            raise ConfigError(
+                f"terrain.surfaces: unknown physical class {tile.physical!r}; allowed: {sorted(library.physical)}"
+            )
+        data = course.heights[:, tile.col0:tile.col1 + 1]
+        lo, hi = float(data.min()), float(data.max())
+        span = max(hi - lo, 1e-4)
+        nrow, ncol = data.shape
+        hfield = spec.add_hfield(name=f"tile{i}", nrow=nrow, ncol=ncol,
+                                 size=[(tile.x1 - tile.x0) / 2, half_y, span, _HFIELD_BASE])
+        # MuJoCo's hfield rows run along +y from -size[1]; heights are rescaled to [0, 1].
+        hfield.userdata = ((data - lo) / span).astype(np.float32).ravel().tolist()
+        spec.worldbody.add_geom(
+            name=f"tile{i}", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=f"tile{i}",
+            pos=[(tile.x0 + tile.x1) / 2, course.y_origin + half_y, lo],
+            material=f"visual_{tile.visual}", priority=1, condim=3,
+            friction=[phys.friction, 0.005, 0.0001], solref=list(phys.solref), solimp=list(phys.solimp),
+            **TERRAIN_CONTACT,
+        )
+
+
+def _add_visual_class(spec: mujoco.MjSpec, name: str, library: SurfaceLibrary) -> None:
+    vis = library.visual.get(name)
+    if vis is None:
+        raise ConfigError(f"terrain.surfaces: unknown visual class {name!r}; allowed: {sorted(library.visual)}")
+    spec.add_texture(
+        name=f"tex_{name}", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_FLAT,
+        mark=mujoco.mjtMark.mjMARK_RANDOM, random=vis.speck_density, rgb1=list(vis.rgb),
+        markrgb=list(vis.speck_rgb), width=128, height=128,
+    )
+    mat = spec.add_material(name=f"visual_{name}", texrepeat=[vis.texrepeat, vis.texrepeat],
+                            reflectance=vis.reflectance)
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = f"tex_{name}"

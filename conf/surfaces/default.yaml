@@ -1,0 +1,19 @@
+# Named surface classes. A tile's look (visual) and feel (physical) are chosen
+# independently, so a surface can look like snow and behave like grass.
+visual:
+  grass: {rgb: [0.28, 0.52, 0.18], speck_rgb: [0.16, 0.34, 0.10], speck_density: 0.35}
+  snow: {rgb: [0.93, 0.94, 0.97], speck_rgb: [0.80, 0.85, 0.93], speck_density: 0.25}
+  gravel: {rgb: [0.52, 0.50, 0.47], speck_rgb: [0.30, 0.29, 0.27], speck_density: 0.5}
+  mud: {rgb: [0.36, 0.25, 0.15], speck_rgb: [0.25, 0.17, 0.10], speck_density: 0.3}
+  concrete: {rgb: [0.68, 0.68, 0.66], speck_rgb: [0.58, 0.58, 0.56], speck_density: 0.15}
+  mulch: {rgb: [0.45, 0.26, 0.14], speck_rgb: [0.62, 0.40, 0.22], speck_density: 0.45}
+physical:
+  # friction: sliding coefficient. solref [timeconst, dampratio]: a larger timeconst is a
+  # softer, deeper-sinking contact. Above ~0.012 s a 50 kg robot's sphere feet sink far
+  # enough into heightfield cells to wedge and trip (measured), so "soft" stays below it.
+  concrete: {friction: 0.9, solref: [0.008, 1.0]}
+  gravel: {friction: 0.6, solref: [0.008, 1.0]}
+  grass: {friction: 0.7, solref: [0.008, 1.0]}
+  mulch: {friction: 0.65, solref: [0.01, 1.0]}
+  mud: {friction: 0.45, solref: [0.01, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}
+  snow: {friction: 0.4, solref: [0.01, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}

@@ -1,0 +1,4 @@
+# Discrete raised blocks; their height grows with difficulty (ranges.box_height).
+name: boxes
+kinds: [boxes]
+surfaces: [{visual: concrete, physical: concrete}, {visual: gravel, physical: gravel}]

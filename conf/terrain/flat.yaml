@@ -1,0 +1,3 @@
+name: flat
+kinds: [flat]
+surfaces: [{visual: concrete, physical: concrete}]

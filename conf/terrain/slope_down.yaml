@@ -1,0 +1,4 @@
+# From a plateau over the crest and down; angle grows with difficulty.
+name: slope_down
+kinds: [slope_down, flat]
+surfaces: [{visual: grass, physical: grass}]

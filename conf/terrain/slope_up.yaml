@@ -1,0 +1,4 @@
+# Ramps up to a crest and plateau, tile after tile; angle grows with difficulty.
+name: slope_up
+kinds: [slope_up, flat]
+surfaces: [{visual: grass, physical: grass}]

@@ -1,0 +1,9 @@
+# The paper's visual-texture paradox: true snow, true grass, and tiles that look like
+# snow but behave like grass (friction and softness of grass).
+name: snow_grass
+kinds: [flat]
+order: cycle
+surfaces:
+  - {visual: snow, physical: snow}
+  - {visual: grass, physical: grass}
+  - {visual: snow, physical: grass}
