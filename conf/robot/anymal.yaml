@@ -1,4 +1,8 @@
 # ANYbotics ANYmal C, approximated from primitives (about 50 kg in all).
+defaults:
+  - schema
+  - _self_
+
 name: anymal
 source: builtin
 trunk_size: [0.53, 0.27, 0.2]

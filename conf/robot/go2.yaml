@@ -1,4 +1,8 @@
 # Unitree Go2, approximated from primitives (about 15 kg in all).
+defaults:
+  - schema
+  - _self_
+
 name: go2
 source: builtin
 trunk_size: [0.38, 0.093, 0.114]

@@ -1,4 +1,8 @@
 # Boston Dynamics Spot, approximated from primitives (about 32 kg in all).
+defaults:
+  - schema
+  - _self_
+
 name: spot
 source: builtin
 trunk_size: [0.85, 0.24, 0.18]

@@ -1,5 +1,9 @@
 # Named surface classes. A tile's look (visual) and feel (physical) are chosen
 # independently, so a surface can look like snow and behave like grass.
+defaults:
+  - schema
+  - _self_
+
 visual:
   grass: {rgb: [0.28, 0.52, 0.18], speck_rgb: [0.16, 0.34, 0.10], speck_density: 0.35}
   snow: {rgb: [0.93, 0.94, 0.97], speck_rgb: [0.80, 0.85, 0.93], speck_density: 0.25}

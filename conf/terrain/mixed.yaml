@@ -1,4 +1,8 @@
 # Every tile kind and surface in a random order.
+defaults:
+  - schema
+  - _self_
+
 name: mixed
 kinds: [rough, boxes, slope_up, slope_down, stairs, flat]
 order: random

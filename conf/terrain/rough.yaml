@@ -1,4 +1,8 @@
 # Random rough ground; bump amplitude grows with difficulty (ranges.rough_amplitude).
+defaults:
+  - schema
+  - _self_
+
 name: rough
 kinds: [rough]
 order: random

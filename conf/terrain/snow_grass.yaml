@@ -1,5 +1,9 @@
 # The paper's visual-texture paradox: true snow, true grass, and tiles that look like
 # snow but behave like grass (friction and softness of grass).
+defaults:
+  - schema
+  - _self_
+
 name: snow_grass
 kinds: [flat]
 order: cycle

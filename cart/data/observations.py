@@ -1,0 +1,53 @@
+"""Observation functions for CART's three modalities: pure functions of the physics state.
+
+``S_m`` is a yaw-aligned height scan read from the course's exact raster; ``S_p`` rows are
+one control tick of proprioception each (the task stacks 0.4 s of them).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from cart.sim import measurements as meas
+from cart.sim.robot import RobotLayout
+from cart.sim.terrain.course import TerrainCourse
+
+PROPRIO_FIELDS = {  # name -> width; the order of one S_p row
+    "joint_pos": 12, "joint_vel": 12, "joint_torque": 12, "base_angvel": 3, "projected_gravity": 3,
+    "base_linvel": 3, "foot_contact": 4, "foot_slip": 4, "command": 4,
+}
+PROPRIO_DIM = sum(PROPRIO_FIELDS.values())
+
+
+def scan_grid(rows: int, cols: int, length: float, width: float, behind: float) -> np.ndarray:
+    """Scan points (rows*cols, 2) in the yaw frame: rows along +x from -behind, cols across."""
+    xs = np.linspace(-behind, length - behind, rows)
+    ys = np.linspace(-width / 2, width / 2, cols)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+def height_scan(data: mujoco.MjData, layout: RobotLayout, course: TerrainCourse, grid: np.ndarray) -> np.ndarray:
+    """Ground height at the scan points relative to the base (negative below it), float32."""
+    q = layout.free_qpos
+    x, y, z = data.qpos[q:q + 3]
+    r = data.xmat[layout.trunk_body]
+    yaw = math.atan2(r[3], r[0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    wx = x + c * grid[:, 0] - s * grid[:, 1]
+    wy = y + s * grid[:, 0] + c * grid[:, 1]
+    return (course.height_at(wx, wy) - z).astype(np.float32)
+
+
+def proprio_row(data: mujoco.MjData, layout: RobotLayout, command: np.ndarray) -> np.ndarray:
+    """One tick of proprioception (PROPRIO_DIM,), float32, in PROPRIO_FIELDS order."""
+    r = data.xmat[layout.trunk_body].reshape(3, 3)
+    lin_local = r.T @ data.qvel[layout.free_dof:layout.free_dof + 3]
+    return np.concatenate([
+        data.qpos[layout.joint_qpos], data.qvel[layout.joint_dof], data.actuator_force[layout.actuators],
+        meas.base_angular_velocity(data, layout), meas.projected_gravity(data, layout), lin_local,
+        meas.stance_mask(data, layout).astype(float), meas.stance_slip_speed(data, layout), command,
+    ]).astype(np.float32)

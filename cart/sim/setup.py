@@ -1,0 +1,44 @@
+"""From a composed Hydra config to a world, a traversal task and its controller."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from hydra.utils import get_class
+from omegaconf import DictConfig, OmegaConf
+
+from cart.config.schema import PhysicsConfig, RobotConfig, SurfaceLibrary, TaskConfig, TerrainConfig
+from cart.sim.control.base import LowLevelController
+from cart.sim.robot import RobotLayout
+from cart.sim.world import World, build_world
+
+
+def _obj(node: DictConfig):
+    return OmegaConf.to_object(node)
+
+
+def world_from_config(cfg: DictConfig, seed: int | None = None) -> World:
+    task: TaskConfig = _obj(cfg.task)
+    robot: RobotConfig = _obj(cfg.robot)
+    terrain: TerrainConfig = _obj(cfg.terrain)
+    surfaces: SurfaceLibrary = _obj(cfg.surfaces)
+    physics: PhysicsConfig = _obj(cfg.physics)
+    return build_world(robot, terrain, surfaces, float(cfg.difficulty), int(cfg.seed if seed is None else seed),
+                       physics, image_size=(task.image_height, task.image_width))
+
+
+def controller_factory(cfg: DictConfig, robot: RobotConfig) -> Callable[[RobotLayout], LowLevelController]:
+    """A function layout -> controller (the class named by ``controller._target_``), so a
+    task can build its controller once its model is compiled."""
+    control_dt = cfg.physics.timestep * cfg.physics.control_substeps
+    params = OmegaConf.to_container(cfg.controller, resolve=True)
+    cls = get_class(params.pop("_target_"))
+
+    def make(layout: RobotLayout) -> LowLevelController:
+        return cls(robot, layout, control_dt, **params)
+
+    return make
+
+
+def task_config(cfg: DictConfig) -> TaskConfig:
+    return _obj(cfg.task)

@@ -1,0 +1,61 @@
+"""Walk demo: ``python -m cart.sim.walk robot=anymal terrain=rough difficulty=0.3 duration=20
+speed=0.6 alpha=1.0 dh=0.0 seed=0 [video=true]`` walks with a fixed (alpha, dh) command
+through the composer traversal task and prints one JSON line of episode metrics."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+import numpy as np
+from dm_control import composer
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+import cart.config.store  # noqa: F401  (registers the config schemas)
+from cart.config.validate import check_range, validate_world
+from cart.data.task import TraversalTask
+from cart.errors import report_errors
+from cart.eval.metrics import episode_metrics
+from cart.sim.setup import controller_factory, task_config, world_from_config
+from cart.sim.video import FollowVideo
+
+
+def walk(cfg: DictConfig, out_dir: Path | None = None) -> dict:
+    validate_world(cfg)
+    check_range(cfg, "duration", 0.0, strict_lo=True)
+    check_range(cfg, "speed", 0.0)
+    check_range(cfg, "alpha", 0.0, 2.0)
+    check_range(cfg, "dh", -0.2, 0.2)
+    world = world_from_config(cfg)
+    task = TraversalTask(world, controller_factory(cfg, world.robot), task_config(cfg),
+                         control_substeps=cfg.physics.control_substeps)
+    task.cfg.speed = float(cfg.speed)
+    env = composer.Environment(task, time_limit=float(cfg.duration), random_state=np.random.RandomState(cfg.seed),
+                               strip_singleton_obs_buffer_dim=True)
+    step = env.reset()
+    video = FollowVideo(env.physics.model.ptr, task.layout) if cfg.video else None
+    action = np.array([cfg.alpha, cfg.dh])
+    while not step.last():
+        step = env.step(action)
+        if video is not None:
+            video.maybe_capture(env.physics.data.ptr)
+    metrics = episode_metrics(task.log.as_arrays(), task.control_timestep, task.success, task.fell)
+    if video is not None and out_dir is not None:
+        metrics["video"] = str(video.save(out_dir / "walk.mp4"))
+    return metrics
+
+
+@hydra.main(version_base="1.3", config_path="../../conf", config_name="walk")
+@report_errors
+def main(cfg: DictConfig) -> None:
+    out_dir = Path(HydraConfig.get().runtime.output_dir)
+    metrics = walk(cfg, out_dir)
+    keys = ("fell", "success", "time", "distance", "roll_var", "pitch_var", "yaw_var", "roll_rate_var",
+            "pitch_rate_var", "yaw_rate_var", "angular_rate_var", "slip", "tracking_error", "effort", "video")
+    print(json.dumps({k: metrics[k] for k in keys if k in metrics}))
+
+
+if __name__ == "__main__":
+    main()
