@@ -21,7 +21,7 @@ JOINT_SUFFIXES = ("abad", "hip", "knee")
 ROBOT_CONTACT = {"contype": 1, "conaffinity": 0}
 TERRAIN_CONTACT = {"contype": 0, "conaffinity": 1}
 CAMERA_NAME = "trunk_rgbd"
-IMU_SITE = "imu"
+IMU_SITE = "cart_imu"  # prefixed: MJCF files often have their own "imu" site
 
 
 @dataclass(frozen=True)
@@ -71,9 +71,9 @@ def instrument_robot(spec: mujoco.MjSpec, cfg: RobotConfig, names: RobotNames) -
         g = _find(spec.geom(gname), "robot.mjcf.fall_geoms", gname)
         g.contype, g.conaffinity = ROBOT_CONTACT["contype"], ROBOT_CONTACT["conaffinity"]
     trunk.add_site(name=IMU_SITE, pos=[0, 0, 0], size=[0.01, 0, 0], rgba=[0, 0, 0, 0])
-    spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO,
+    spec.add_sensor(name=f"{IMU_SITE}_gyro", type=mujoco.mjtSensor.mjSENS_GYRO,
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname=IMU_SITE)
-    spec.add_sensor(name="imu_accel", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+    spec.add_sensor(name=f"{IMU_SITE}_accel", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname=IMU_SITE)
     pitch = math.radians(cfg.camera.pitch_deg)
     # MuJoCo cameras look along their -z; x points right (-y of the trunk), y up, tilted.

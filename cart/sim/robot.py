@@ -9,7 +9,7 @@ import numpy as np
 
 from cart.config.schema import LEGS, RobotConfig
 from cart.errors import ConfigError
-from cart.sim.instrumentation import CAMERA_NAME, RobotNames, actuator_name, foot_site
+from cart.sim.instrumentation import CAMERA_NAME, IMU_SITE, RobotNames, actuator_name, foot_site
 from cart.sim.robot_builder import build_robot_spec, robot_names
 from cart.sim.robot_mjcf import load_mjcf_robot
 
@@ -96,8 +96,8 @@ def resolve_layout(model: mujoco.MjModel, cfg: RobotConfig, prefix: str = "") ->
         touch_adr=np.array([sensor(f"{leg}_touch") for leg in LEGS]),
         foot_linvel_adr=np.array([sensor(f"{leg}_foot_linvel") for leg in LEGS]),
         foot_angvel_adr=np.array([sensor(f"{leg}_foot_angvel") for leg in LEGS]),
-        gyro_adr=sensor("imu_gyro"),
-        accel_adr=sensor("imu_accel"),
+        gyro_adr=sensor(f"{IMU_SITE}_gyro"),
+        accel_adr=sensor(f"{IMU_SITE}_accel"),
         fall_geoms=np.array([_id(model, G, prefix + g, "robot.fall_geoms") for g in names.fall_geoms], dtype=int),
         camera=_id(model, mujoco.mjtObj.mjOBJ_CAMERA, prefix + CAMERA_NAME, "camera"),
         mass=float(model.body_subtreemass[trunk]),
