@@ -152,7 +152,7 @@ class TrotConfig:
     _target_: str = "cart.sim.control.trot.TrotController"
     period: float = 0.4
     swing_fraction: float = 0.5
-    swing_height: float = 0.10
+    swing_height: float = 0.12
     raibert_gain: float = 0.15
     max_slope_deg: float = 25.0
     level_gain: float = 0.5  # leg-length correction per radian of measured roll/pitch

@@ -90,7 +90,8 @@ def resolve_layout(model: mujoco.MjModel, cfg: RobotConfig, prefix: str = "") ->
         trunk_body=trunk,
         joint_qpos=model.jnt_qposadr[joints].astype(int),
         joint_dof=model.jnt_dofadr[joints].astype(int),
-        actuators=np.array([_id(model, A, prefix + actuator_name(leg, i), "actuator") for leg in LEGS for i in range(3)]),
+        actuators=np.array([_id(model, A, prefix + actuator_name(leg, i), "actuator")
+                            for leg in LEGS for i in range(3)]),
         foot_geoms=np.array([_id(model, G, prefix + names.legs[leg][1], "foot_geom") for leg in LEGS]),
         foot_sites=np.array([_id(model, S, prefix + foot_site(leg), "foot_site") for leg in LEGS]),
         touch_adr=np.array([sensor(f"{leg}_touch") for leg in LEGS]),

@@ -7,7 +7,7 @@ defaults:
 _target_: cart.sim.control.trot.TrotController
 period: 0.4
 swing_fraction: 0.5
-swing_height: 0.10
+swing_height: 0.12
 raibert_gain: 0.15
 level_gain: 0.5
 height_damping: 1.5

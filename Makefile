@@ -1,0 +1,33 @@
+# make train / make test bootstrap a local virtual environment on first use.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+export MUJOCO_GL ?= egl
+
+.PHONY: train test test-all lint bench clean
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --upgrade pip
+	# The CPU build of PyTorch first, so the dependency resolver does not fetch a CUDA build.
+	$(PY) -m pip install "torch==2.13.0" || $(PY) -m pip install torch --index-url https://download.pytorch.org/whl/cpu
+	$(PY) -m pip install -e ".[dev,robots]"
+	touch $@
+
+# Until training lands (issue 4), the main job is the walk demo.
+train: $(VENV)/.installed
+	$(PY) -m cart.sim.walk $(ARGS)
+
+test: $(VENV)/.installed
+	$(PY) -m pytest -q -m "not slow" $(ARGS)
+
+test-all: $(VENV)/.installed
+	$(PY) -m pytest -q $(ARGS)
+
+lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check cart tests benchmarks
+
+bench: $(VENV)/.installed
+	$(PY) benchmarks/sim_throughput.py
+
+clean:
+	rm -rf $(VENV) outputs multirun

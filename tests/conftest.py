@@ -1,0 +1,46 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import DictConfig
+
+import cart  # noqa: F401  (selects MUJOCO_GL=egl before mujoco loads a GL backend)
+import cart.config.store  # noqa: F401
+from cart.sim.control.base import BaseCommand
+from cart.sim.setup import controller_factory, world_from_config
+from cart.sim.world import place_robot
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+
+
+def compose_walk(*overrides: str) -> DictConfig:
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose("walk", overrides=list(overrides))
+
+
+class Sim:
+    """A compiled world with its controller, stepped at the control rate."""
+
+    def __init__(self, *overrides: str) -> None:
+        self.cfg = compose_walk(*overrides)
+        self.world = world_from_config(self.cfg)
+        self.physics, self.layout = self.world.compile()
+        self.model, self.data = self.physics.model.ptr, self.physics.data.ptr
+        self.controller = controller_factory(self.cfg, self.world.robot)(self.layout)
+        h0 = self.world.robot.h0
+        place_robot(self.model, self.data, self.layout, self.world.course, self.controller.standing_pose(h0), h0 + 0.01)
+        self.controller.reset(self.model, self.data)
+
+    def step(self, command: BaseCommand, ticks: int = 1) -> None:
+        for _ in range(ticks):
+            self.controller.compute(self.data, command)
+            mujoco.mj_step(self.model, self.data, self.cfg.physics.control_substeps)
+
+
+@pytest.fixture
+def sim_factory():
+    return Sim
