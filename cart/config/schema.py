@@ -169,7 +169,6 @@ class TrotConfig:
 class TaskConfig:
     """Point-to-point traversal episode (cart.data.task)."""
 
-    time_limit: float = 30.0
     speed: float = 0.6  # reference speed toward the goal (m/s)
     heading_gain: float = 1.0  # yaw-rate per rad of heading error toward the goal
     lateral_gain: float = 0.5  # lateral speed per m of cross-track error

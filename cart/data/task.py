@@ -55,6 +55,7 @@ class TraversalTask(composer.Task):
         self.layout: RobotLayout | None = None
         self.controller: LowLevelController | None = None
         self.command = BaseCommand(body_height=world.robot.h0)
+        self._alpha_dh = (1.0, 0.0)
         self.log = EpisodeLog()
         self.fell = False
         self.success = False

@@ -25,10 +25,6 @@ def base_angular_velocity(data: mujoco.MjData, layout: RobotLayout) -> np.ndarra
     return data.qvel[layout.free_dof + 3:layout.free_dof + 6].copy()
 
 
-def base_velocity_world(data: mujoco.MjData, layout: RobotLayout) -> np.ndarray:
-    return data.qvel[layout.free_dof:layout.free_dof + 3].copy()
-
-
 def base_velocity_yaw_frame(data: mujoco.MjData, layout: RobotLayout) -> np.ndarray:
     """Horizontal base velocity (2,) in the yaw-aligned frame, where commands live."""
     r = data.xmat[layout.trunk_body]

@@ -4,6 +4,7 @@ through the composer traversal task and prints one JSON line of episode metrics.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -29,9 +30,9 @@ def walk(cfg: DictConfig, out_dir: Path | None = None) -> dict:
     check_range(cfg, "alpha", 0.0, 2.0)
     check_range(cfg, "dh", -0.2, 0.2)
     world = world_from_config(cfg)
-    task = TraversalTask(world, controller_factory(cfg, world.robot), task_config(cfg),
+    task_cfg = dataclasses.replace(task_config(cfg), speed=float(cfg.speed))
+    task = TraversalTask(world, controller_factory(cfg, world.robot), task_cfg,
                          control_substeps=cfg.physics.control_substeps)
-    task.cfg.speed = float(cfg.speed)
     env = composer.Environment(task, time_limit=float(cfg.duration), random_state=np.random.RandomState(cfg.seed),
                                strip_singleton_obs_buffer_dim=True)
     step = env.reset()
