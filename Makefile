@@ -24,7 +24,7 @@ test-all: $(VENV)/.installed
 	$(PY) -m pytest -q $(ARGS)
 
 lint: $(VENV)/.installed
-	$(VENV)/bin/ruff check cart tests benchmarks
+	$(VENV)/bin/ruff check cart tests benchmarks conftest.py
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/sim_throughput.py

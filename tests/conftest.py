@@ -7,7 +7,6 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
-import cart  # noqa: F401  (selects MUJOCO_GL=egl before mujoco loads a GL backend)
 import cart.config.store  # noqa: F401
 from cart.sim.control.base import BaseCommand
 from cart.sim.setup import controller_factory, world_from_config
