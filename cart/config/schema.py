@@ -152,15 +152,17 @@ class TrotConfig:
     _target_: str = "cart.sim.control.trot.TrotController"
     period: float = 0.4
     swing_fraction: float = 0.5
-    swing_height: float = 0.12
+    swing_height: float = 0.19  # foot lift as a fraction of leg length (l1 + l2)
     raibert_gain: float = 0.15
     max_slope_deg: float = 25.0
     level_gain: float = 0.5  # leg-length correction per radian of measured roll/pitch
     max_step: float = 0.25  # foothold offset limit from the hip (m)
     gravity_ff: bool = True
+    velocity_ki: float = 1.0  # 1/s: integral gain of the base-velocity correction
+    max_velocity_bias: float = 0.4  # m/s
     height_damping: float = 1.5  # s/m: vertical force -weight * this * v_z
-    tilt_kp: float = 0.5  # m/rad: roll/pitch restoring moment per unit body weight
-    tilt_kd: float = 0.08  # m s/rad
+    tilt_kp: float = 1.8  # 1/rad: roll/pitch moment per (body weight x hip x-offset)
+    tilt_kd: float = 0.29  # s/rad
     reach_down_speed: float = 0.5  # m/s a late swing foot keeps extending while unloaded
     contact_force: float = 1.0  # N on the foot's touch sensor that counts as contact
 

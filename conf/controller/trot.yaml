@@ -7,9 +7,10 @@ defaults:
 _target_: cart.sim.control.trot.TrotController
 period: 0.4
 swing_fraction: 0.5
-swing_height: 0.12
+swing_height: 0.19  # fraction of leg length: 0.12 m on ANYmal, 0.08 m on Go2
 raibert_gain: 0.15
 level_gain: 0.5
 height_damping: 1.5
-tilt_kp: 0.5
-tilt_kd: 0.08
+# Roll/pitch moment gains per (body weight x hip x-offset).
+tilt_kp: 1.8
+tilt_kd: 0.29

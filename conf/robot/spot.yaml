@@ -18,10 +18,8 @@ shank_mass: 0.35
 link_radius: 0.035
 abad_range: [-0.785, 0.785]
 hip_range: [-0.9, 2.29]
-knee_range: [-2.79, 2.79]
-# The model-based trot does not yet advance with all knees bent backward (it stands and
-# steps in place; see the issue-2 note), so this approximation uses the "X" stance.
-knee_sign: {FL: -1, FR: -1, HL: 1, HR: 1}
+knee_range: [-2.79, -0.25]
+knee_sign: {FL: -1, FR: -1, HL: -1, HR: -1}
 kp: 250.0
 kv: 6.0
 torque_limit: 130.0

@@ -47,10 +47,12 @@ class TrotState:
     landed: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
     swing: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
     slope: np.ndarray = field(default_factory=lambda: np.zeros(2))  # world dz/dx, dz/dy
+    v_bias: np.ndarray = field(default_factory=lambda: np.zeros(2))  # integral velocity correction
 
     def copy(self) -> TrotState:
         return TrotState(self.tick, self.targets.copy(), self.liftoff.copy(), self.touchdown.copy(),
-                         self.reach.copy(), self.landed.copy(), self.swing.copy(), self.slope.copy())
+                         self.reach.copy(), self.landed.copy(), self.swing.copy(), self.slope.copy(),
+                         self.v_bias.copy())
 
 
 class TrotController:
@@ -64,12 +66,17 @@ class TrotController:
         self.kin = layout.kinematics
         self.control_dt = control_dt
         self.kp, self.kv = robot.kp, robot.kv
-        # Nominal stance: under each leg plane, at the hip's x.
-        self.nominal = self.kin.hip.copy()
-        self.nominal[:, 1] += self.kin.lateral
+        # Nominal stance: under each leg plane, at the hip's x; reset() shifts it under the
+        # centre of mass (see there).
+        self._under_hips = self.kin.hip.copy()
+        self._under_hips[:, 1] += self.kin.lateral
+        self.nominal = self._under_hips.copy()
         self.weight = layout.mass * _GRAVITY
         self.max_grad = math.tan(math.radians(self.cfg.max_slope_deg))
         self.stance_time = self.cfg.period * (1 - self.cfg.swing_fraction)
+        # Gains in units of the robot's own size, so one config serves ANYmal and Go2.
+        self.swing_height = self.cfg.swing_height * float(np.mean(self.kin.l1 + self.kin.l2))
+        self.tilt_scale = self.weight * float(np.mean(np.abs(self.kin.hip[:, 0])))
         self.foot_offset_y = 0.0  # injected lateral stance-foot offset dq (paper Fig. 3)
         self.state = TrotState()
 
@@ -81,6 +88,14 @@ class TrotController:
         return inverse_kinematics(self.kin, feet).ravel()
 
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        # Centre the footholds under the whole-body centre of mass. Legs whose knees all
+        # bend one way move it off the hip centre by a few cm, and the Raibert term then
+        # settles at a velocity error of offset / gain (Go2 drifted backward at -0.2 m/s).
+        lay = self.layout
+        rot = data.xmat[lay.trunk_body].reshape(3, 3)
+        com = rot.T @ (data.subtree_com[lay.trunk_body] - data.xpos[lay.trunk_body])
+        self.nominal = self._under_hips.copy()
+        self.nominal[:, :2] += com[:2]
         st = TrotState()
         st.targets = self.nominal.copy()
         st.targets[:, 2] = -(self.robot.h0 - self.kin.foot_radius)
@@ -118,17 +133,22 @@ class TrotController:
         st.landed[landing] = False
         st.swing = swing
 
-        # Stance feet move against the commanded base twist.
+        # Stance feet move against the commanded base twist, plus an integral correction:
+        # servo compliance couples vertical load into fore-aft foot motion (its sign set by
+        # the knee direction), and slopes pull, so a pure kinematic gait drifts.
+        vx_cmd, vy_cmd, wz = command.vx, command.vy, command.yaw_rate
+        st.v_bias += cfg.velocity_ki * dt * np.array([vx_cmd - vhx, vy_cmd - vhy])
+        np.clip(st.v_bias, -cfg.max_velocity_bias, cfg.max_velocity_bias, out=st.v_bias)
+        vx, vy = vx_cmd + st.v_bias[0], vy_cmd + st.v_bias[1]
         tx, ty = st.targets[:, 0], st.targets[:, 1]
-        vx, vy, wz = command.vx, command.vy, command.yaw_rate
         stance = ~swing
         tx[stance] -= (vx - wz * ty[stance]) * dt
         ty[stance] -= (vy + wz * tx[stance]) * dt
 
         # Swing feet head for a Raibert foothold, recomputed every tick.
         half = 0.5 * self.stance_time
-        hold_x = self.nominal[:, 0] + (vx - wz * self.nominal[:, 1]) * half + cfg.raibert_gain * (vhx - vx)
-        hold_y = self.nominal[:, 1] + (vy + wz * self.nominal[:, 0]) * half + cfg.raibert_gain * (vhy - vy)
+        hold_x = self.nominal[:, 0] + (vx - wz * self.nominal[:, 1]) * half + cfg.raibert_gain * (vhx - vx_cmd)
+        hold_y = self.nominal[:, 1] + (vy + wz * self.nominal[:, 0]) * half + cfg.raibert_gain * (vhy - vy_cmd)
         hold_x = np.clip(hold_x, self.nominal[:, 0] - cfg.max_step, self.nominal[:, 0] + cfg.max_step)
         hold_y = np.clip(hold_y, self.nominal[:, 1] - cfg.max_step, self.nominal[:, 1] + cfg.max_step)
         # Feet travel forward only while high (20-80 % of swing) so they do not trip on bumps.
@@ -154,7 +174,7 @@ class TrotController:
         ground = gx * tx + gy * ty - (command.body_height - kin.foot_radius)
         # Up in the first 30 % of swing, down in the last 30 %, zero vertical speed at
         # lift-off and touchdown: no stomping.
-        lift = np.where(swing, cfg.swing_height * _smoothstep(np.minimum(s_swing, 1.0 - s_swing) / 0.3), -st.reach)
+        lift = np.where(swing, self.swing_height * _smoothstep(np.minimum(s_swing, 1.0 - s_swing) / 0.3), -st.reach)
         level = cfg.level_gain * (-pitch * kin.hip[:, 0] + roll * kin.hip[:, 1])
         z_prev = st.targets[:, 2].copy()
         st.targets[:, 2] = ground + lift + level
@@ -195,8 +215,8 @@ class TrotController:
         vz = data.qvel[lay.free_dof + 2]
         w_local = data.qvel[lay.free_dof + 3:lay.free_dof + 6]
         fz = np.full(4, self.weight * (1.0 - cfg.height_damping * vz) / n)
-        tau_x = -self.weight * (cfg.tilt_kp * roll + cfg.tilt_kd * w_local[0])
-        tau_y = -self.weight * (cfg.tilt_kp * pitch + cfg.tilt_kd * w_local[1])
+        tau_x = -self.tilt_scale * (cfg.tilt_kp * roll + cfg.tilt_kd * w_local[0])
+        tau_y = -self.tilt_scale * (cfg.tilt_kp * pitch + cfg.tilt_kd * w_local[1])
         x, y = feet[:, 0], feet[:, 1]
         sx, sy = float((x[stance] ** 2).sum()), float((y[stance] ** 2).sum())
         fz += tau_x * y / max(sy, 1e-3) - tau_y * x / max(sx, 1e-3)
