@@ -2,12 +2,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import compose_walk
+from dm_control import composer
 
+from cart.data.observations import PROPRIO_DIM
+from cart.data.task import TraversalTask
 from cart.sim import measurements as meas
 from cart.sim.control.base import BaseCommand
+from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.snapshot import restore_snapshot, take_snapshot
 from cart.sim.walk import walk
+from conftest import compose_walk
 
 
 def test_flat_speed_tracks_command(sim_factory):
@@ -71,3 +75,21 @@ def test_body_height_command_changes_height_and_effort(sim_factory):
     assert high_h - low_h > 0.08  # the body really rides higher
     # Crouching bends the knees further, lengthening the weight's lever arm on them.
     assert low_effort > high_effort * 1.1
+
+
+def test_task_observables_have_paper_shapes():
+    cfg = compose_walk("terrain=snow_grass")
+    world = world_from_config(cfg)
+    task = TraversalTask(world, controller_factory(cfg, world.robot), task_config(cfg))
+    task.task_observables["rgbd"].enabled = True
+    env = composer.Environment(task, time_limit=1.0, random_state=np.random.RandomState(0),
+                               strip_singleton_obs_buffer_dim=True)
+    env.reset()
+    obs = env.step(np.array([1.0, 0.0])).observation
+    assert obs["rgbd"].shape == (4, 72, 128)
+    assert obs["height_scan"].shape == (128,)
+    assert obs["proprio_window"].shape == (20, PROPRIO_DIM)
+    assert obs[f"{world.robot.name}/joint_positions"].shape == (12,)
+    assert obs[f"{world.robot.name}/foot_touch"].shape == (4,)
+    assert 0.0 < obs["rgbd"][3].max() <= world.robot.camera.depth_max
+    assert str(obs["surface_visual"]) == "concrete"  # the flat start tile

@@ -64,6 +64,7 @@ class TraversalTask(composer.Task):
                                         cfg.scan_behind)
         self._window = np.zeros((cfg.proprio_window, obs.PROPRIO_DIM), dtype=np.float32)
         self._task_observables = self._make_observables()
+        world.walker.observables.enable_all()
 
     # -- composer interface -----------------------------------------------------------
     @property

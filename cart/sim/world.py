@@ -12,10 +12,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 from dm_control import composer, mjcf
+from dm_control.composer.observation import observable
 
-from cart.config.schema import PhysicsConfig, RobotConfig, SurfaceLibrary, TerrainConfig
+from cart.config.schema import LEGS, PhysicsConfig, RobotConfig, SurfaceLibrary, TerrainConfig
 from cart.errors import ConfigError
+from cart.sim.instrumentation import IMU_SITE, actuator_name
 from cart.sim.robot import RobotLayout, make_robot_spec, resolve_layout
+from cart.sim.robot_builder import robot_names
 from cart.sim.terrain.course import TerrainCourse, add_course_to_spec, build_course
 
 _INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
@@ -54,12 +57,25 @@ class CourseArena(composer.Arena):
 
 
 class QuadrupedWalker(composer.Entity):
-    """The robot entity; its name prefixes every element in the composed model."""
+    """The robot entity; its name prefixes every element in the composed model.
+
+    It owns the observables that need only the robot itself (joint state, IMU, foot
+    touch); the task adds terrain-relative ones and S_v from the trunk camera.
+    """
 
     def _build(self, cfg: RobotConfig) -> None:
         self.cfg = cfg
         self._mjcf_root = _to_mjcf(make_robot_spec(cfg))
         self._mjcf_root.model = cfg.name
+        names = robot_names(cfg)
+        self.leg_joints = [self._mjcf_root.find("joint", j) for leg in LEGS for j in names.legs[leg][0]]
+        self.actuators = [self._mjcf_root.find("actuator", actuator_name(leg, i)) for leg in LEGS for i in range(3)]
+        self.touch_sensors = [self._mjcf_root.find("sensor", f"{leg}_touch") for leg in LEGS]
+        self.gyro = self._mjcf_root.find("sensor", f"{IMU_SITE}_gyro")
+        self.accelerometer = self._mjcf_root.find("sensor", f"{IMU_SITE}_accel")
+
+    def _build_observables(self) -> QuadrupedObservables:
+        return QuadrupedObservables(self)
 
     @property
     def mjcf_model(self) -> mjcf.RootElement:
@@ -68,6 +84,34 @@ class QuadrupedWalker(composer.Entity):
     @property
     def prefix(self) -> str:
         return f"{self._mjcf_root.model}/"
+
+
+class QuadrupedObservables(composer.Observables):
+    """Proprioceptive and camera observables of a :class:`QuadrupedWalker`."""
+
+    @composer.observable
+    def joint_positions(self):
+        return observable.MJCFFeature("qpos", self._entity.leg_joints)
+
+    @composer.observable
+    def joint_velocities(self):
+        return observable.MJCFFeature("qvel", self._entity.leg_joints)
+
+    @composer.observable
+    def joint_torques(self):
+        return observable.MJCFFeature("force", self._entity.actuators)
+
+    @composer.observable
+    def gyro(self):
+        return observable.MJCFFeature("sensordata", self._entity.gyro)
+
+    @composer.observable
+    def accelerometer(self):
+        return observable.MJCFFeature("sensordata", self._entity.accelerometer)
+
+    @composer.observable
+    def foot_touch(self):
+        return observable.MJCFFeature("sensordata", self._entity.touch_sensors)
 
 
 @dataclass
