@@ -99,12 +99,19 @@ def resolve_layout(model: mujoco.MjModel, cfg: RobotConfig, prefix: str = "") ->
         foot_angvel_adr=np.array([sensor(f"{leg}_foot_angvel") for leg in LEGS]),
         gyro_adr=sensor(f"{IMU_SITE}_gyro"),
         accel_adr=sensor(f"{IMU_SITE}_accel"),
-        fall_geoms=np.array([_id(model, G, prefix + g, "robot.fall_geoms") for g in names.fall_geoms], dtype=int),
+        fall_geoms=_fall_geoms(model, trunk, [_id(model, G, prefix + g, "robot.fall_geoms") for g in names.fall_geoms]),
         camera=_id(model, mujoco.mjtObj.mjOBJ_CAMERA, prefix + CAMERA_NAME, "camera"),
         mass=float(model.body_subtreemass[trunk]),
         kinematics=_leg_kinematics(model, cfg, names, prefix),
     )
     return layout
+
+
+def _fall_geoms(model: mujoco.MjModel, trunk: int, named: list[int]) -> np.ndarray:
+    """Named fall geoms plus every colliding geom of the trunk: trunk contact is a fall."""
+    on_trunk = [g for g in range(model.ngeom)
+                if model.geom_bodyid[g] == trunk and (model.geom_contype[g] or model.geom_conaffinity[g])]
+    return np.array(sorted(set(named) | set(on_trunk)), dtype=int)
 
 
 def _leg_kinematics(model: mujoco.MjModel, cfg: RobotConfig, names: RobotNames, prefix: str) -> LegKinematics:

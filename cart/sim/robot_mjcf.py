@@ -2,7 +2,7 @@
 
 Torque motors are replaced by position servos with the config's gains, the free joint,
 keyframes, lights and sensors of the file are dropped (the arena attaches the walker and
-CART adds its own instrumentation), and every colliding geom is set to touch terrain only.
+CART adds its own instrumentation), and only feet, trunk and fall geoms keep colliding.
 """
 
 from __future__ import annotations
@@ -55,11 +55,19 @@ def load_mjcf_robot(cfg: RobotConfig) -> mujoco.MjSpec:
             if joint.type == mujoco.mjtJoint.mjJNT_FREE:
                 spec.delete(joint)
         trunk.pos = [0.0, 0.0, 0.0]
+    # The trunk's collision geoms and the named fall geoms touch the terrain (their contact
+    # is a fall), and so do the feet (instrument_robot); other leg meshes become visual:
+    # a calf mesh that grazes the ground mid-stride would otherwise push the robot around.
+    names = robot_names(cfg)
+    feet = {foot for _, foot in names.legs.values()}
+    touching = set(names.fall_geoms) | feet
     for geom in spec.geoms:
-        if geom.contype or geom.conaffinity:
-            geom.contype, geom.conaffinity = ROBOT_CONTACT["contype"], ROBOT_CONTACT["conaffinity"]
-            geom.priority = 0  # terrain surfaces own the contact parameters
-    instrument_robot(spec, cfg, robot_names(cfg))
+        if not (geom.contype or geom.conaffinity):
+            continue
+        keep = geom.name in touching or geom.parent.name == cfg.mjcf.trunk_body
+        geom.contype, geom.conaffinity = (ROBOT_CONTACT["contype"], ROBOT_CONTACT["conaffinity"]) if keep else (0, 0)
+        geom.priority = 0  # terrain surfaces own the contact parameters
+    instrument_robot(spec, cfg, names)
     return spec
 
 
