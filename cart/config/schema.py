@@ -192,3 +192,26 @@ class PhysicsConfig:
     timestep: float = 0.002
     control_substeps: int = 10  # 50 Hz low-level control at dt 0.002
     integrator: str = "implicitfast"
+
+
+@dataclass
+class TssConfig:
+    """The TSS candidate library (cart.tss.library)."""
+
+    alphas: list[float] = field(default_factory=lambda: [0.6, 0.8, 1.0, 1.2])
+    dhs: list[float] = field(default_factory=lambda: [-0.04, 0.0, 0.04])
+    seq_len: int = 2  # decisions per sequence
+    patterns: list[str] = field(default_factory=lambda: ["constant", "ramp"])
+    step_at: int = 1  # step profiles hold their first command this many decisions
+    decision_dt: float = 0.4  # seconds between TSS decisions (the paper's 400 ms)
+
+
+@dataclass
+class CostConfig:
+    """Rollout cost J (paper eqs. 3-6), see cart.data.cost."""
+
+    w_dq: float = 1.0  # stance-foot slip
+    w_track: float = 1.0  # velocity tracking
+    w_effort: float = 0.2  # torque effort
+    tracking: str = "reference"  # reference: ||v_ref - v||; commanded: ||alpha v_ref - v|| (the paper's text)
+    fall_penalty: float = 5.0  # added to J when a candidate falls; its rollout ends there

@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from cart.sim import measurements as meas
+from cart.sim.control.base import BaseCommand
 from cart.sim.robot import RobotLayout
 from cart.sim.terrain.course import TerrainCourse
 
@@ -20,6 +21,29 @@ PROPRIO_FIELDS = {  # name -> width; the order of one S_p row
     "base_linvel": 3, "foot_contact": 4, "foot_slip": 4, "command": 4,
 }
 PROPRIO_DIM = sum(PROPRIO_FIELDS.values())
+
+
+def reference_velocity(data: mujoco.MjData, layout: RobotLayout, speed: float, heading_gain: float,
+                       lateral_gain: float) -> tuple[float, float, float]:
+    """v_ref toward the goal (+x) in the yaw frame, steering back onto the centre line y=0.
+
+    Returns (vx, vy, yaw_rate): the reference speed along the desired heading, expressed
+    in the robot's yaw frame, and a yaw rate proportional to the heading error.
+    """
+    y = data.qpos[layout.free_qpos + 1]
+    r = data.xmat[layout.trunk_body]
+    yaw = math.atan2(r[3], r[0])
+    heading = math.atan(-lateral_gain * y)
+    err = math.remainder(heading - yaw, 2 * math.pi)
+    return speed * math.cos(err), speed * math.sin(err), heading_gain * err
+
+
+def high_level_command(data: mujoco.MjData, layout: RobotLayout, speed: float, heading_gain: float,
+                       lateral_gain: float, h0: float, alpha: float,
+                       dh: float) -> tuple[BaseCommand, tuple[float, float]]:
+    """CART's command for (alpha, dh): v_cmd = alpha * v_ref, h_cmd = h0 + dh (and v_ref's xy)."""
+    vx, vy, wz = reference_velocity(data, layout, speed, heading_gain, lateral_gain)
+    return BaseCommand(alpha * vx, alpha * vy, wz, h0 + dh), (vx, vy)
 
 
 def scan_grid(rows: int, cols: int, length: float, width: float, behind: float) -> np.ndarray:

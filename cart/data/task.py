@@ -12,7 +12,6 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 from dm_control import composer
 from dm_control.composer.observation import observable
@@ -99,9 +98,9 @@ class TraversalTask(composer.Task):
 
     def before_step(self, physics, action, random_state) -> None:
         alpha, dh = float(action[0]), float(action[1])
-        d = physics.data.ptr
-        vx, vy, wz = self.reference_velocity(d)
-        self.command = BaseCommand(alpha * vx, alpha * vy, wz, self._world.robot.h0 + dh)
+        d, cfg = physics.data.ptr, self.cfg
+        self.command, _ = obs.high_level_command(d, self.layout, cfg.speed, cfg.heading_gain, cfg.lateral_gain,
+                                                 self._world.robot.h0, alpha, dh)
         self.controller.compute(d, self.command)
         self._alpha_dh = (alpha, dh)
 
@@ -133,37 +132,41 @@ class TraversalTask(composer.Task):
         return 0.0 if self.fell else 1.0
 
     # -- helpers ----------------------------------------------------------------------
-    def reference_velocity(self, data: mujoco.MjData) -> tuple[float, float, float]:
-        """v_ref toward the goal in the yaw frame, plus heading and cross-track correction."""
-        cfg, lay = self.cfg, self.layout
-        q = lay.free_qpos
-        y = data.qpos[q + 1]
-        yaw = meas.base_rpy(data, lay)[2]
-        heading = math.atan2(-cfg.lateral_gain * y, 1.0)  # steer back onto the centre line
-        err = math.remainder(heading - yaw, 2 * math.pi)
-        c, s = math.cos(err), math.sin(err)
-        return cfg.speed * c, cfg.speed * s, cfg.heading_gain * err
-
-    def rgbd(self, physics) -> np.ndarray:
-        """S_v: (4, H, W) float32: RGB scaled to [0, 1] and depth in metres."""
+    def camera(self, physics) -> RgbdCamera:
+        """The trunk RGB-D camera, created on first use (rendering only when asked)."""
         if self._camera is None:
             robot = self._world.robot
             self._camera = RgbdCamera(physics.model.ptr, self.layout.camera, self.cfg.image_height,
                                       self.cfg.image_width, robot.camera.depth_max)
-        rgb, depth = self._camera.render(physics.data.ptr)
+        return self._camera
+
+    def rgbd(self, physics) -> np.ndarray:
+        """S_v: (4, H, W) float32: RGB scaled to [0, 1] and depth in metres."""
+        rgb, depth = self.camera(physics).render(physics.data.ptr)
         return np.concatenate([rgb.astype(np.float32) / 255.0, depth[None]], axis=0)
 
+    def height_scan(self, physics) -> np.ndarray:
+        """S_m: the 128-d height scan."""
+        return obs.height_scan(physics.data.ptr, self.layout, self.course, self._scan_grid)
+
+    def proprio_window(self) -> np.ndarray:
+        """S_p: the last ``proprio_window`` control ticks of proprioception."""
+        return self._window.copy()
+
+    def surfaces(self, physics) -> tuple[str, str]:
+        """(visual class, physical class) under the robot."""
+        q = self.layout.free_qpos
+        return self.course.surface_at(*physics.data.ptr.qpos[q:q + 2])
+
     def _make_observables(self) -> dict:
-        surfaces = lambda physics: self.course.surface_at(*physics.data.ptr.qpos[self.layout.free_qpos:][:2])  # noqa: E731
         items = {
             "rgbd": observable.Generic(self.rgbd),
-            "height_scan": observable.Generic(
-                lambda physics: obs.height_scan(physics.data.ptr, self.layout, self.course, self._scan_grid)),
-            "proprio_window": observable.Generic(lambda physics: self._window.copy()),
+            "height_scan": observable.Generic(self.height_scan),
+            "proprio_window": observable.Generic(lambda physics: self.proprio_window()),
             "stance_feet": observable.Generic(lambda physics: meas.stance_mask(physics.data.ptr, self.layout)),
             "foot_slip": observable.Generic(lambda physics: meas.stance_slip_speed(physics.data.ptr, self.layout)),
-            "surface_visual": observable.Generic(lambda physics: np.array(surfaces(physics)[0])),
-            "surface_physical": observable.Generic(lambda physics: np.array(surfaces(physics)[1])),
+            "surface_visual": observable.Generic(lambda physics: np.array(self.surfaces(physics)[0])),
+            "surface_physical": observable.Generic(lambda physics: np.array(self.surfaces(physics)[1])),
         }
         for name, item in items.items():
             item.enabled = name != "rgbd"  # the camera renders only when asked
