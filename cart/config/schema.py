@@ -215,3 +215,25 @@ class CostConfig:
     w_effort: float = 0.2  # torque effort
     tracking: str = "reference"  # reference: ||v_ref - v||; commanded: ||alpha v_ref - v|| (the paper's text)
     fall_penalty: float = 5.0  # added to J when a candidate falls; its rollout ends there
+
+
+@dataclass
+class DataConfig:
+    """Labelled-rollout dataset generation (cart.generate) and loading (cart.data.datamodule)."""
+
+    root: str = "data"  # datasets live in root/<robot>-<terrain>-<config hash>
+    dir: str | None = None  # an explicit dataset directory instead
+    num_samples: int = 512
+    shard_size: int = 32  # samples per shard file
+    workers: int = 2  # parallel processes on this machine
+    seed: int = 0
+    difficulty_range: list[float] = field(default_factory=lambda: [0.0, 0.6])  # train on the easier half
+    max_decisions: int = 40  # per episode (16 s at 0.4 s)
+    warmup_decisions: int = 1  # nominal decisions before the first sample (fills S_p)
+    p_best: float = 0.5  # behaviour: execute the best-labelled candidate with this probability, else a random one
+    job: int = 0  # multirun sharding: this job writes shards with index % num_jobs == job
+    num_jobs: int = 1
+    # loading
+    batch_size: int = 64
+    val_fraction: float = 0.2  # of episodes, not samples: no leakage between splits
+    loader_workers: int = 0

@@ -8,7 +8,17 @@ from __future__ import annotations
 
 from hydra.core.config_store import ConfigStore
 
-from cart.config.schema import PhysicsConfig, RobotConfig, SurfaceLibrary, TaskConfig, TerrainConfig, TrotConfig
+from cart.config.schema import (
+    CostConfig,
+    DataConfig,
+    PhysicsConfig,
+    RobotConfig,
+    SurfaceLibrary,
+    TaskConfig,
+    TerrainConfig,
+    TrotConfig,
+    TssConfig,
+)
 
 SCHEMAS = {
     "robot": RobotConfig,
@@ -17,6 +27,9 @@ SCHEMAS = {
     "controller": TrotConfig,
     "task": TaskConfig,
     "physics": PhysicsConfig,
+    "tss": TssConfig,
+    "cost": CostConfig,
+    "data": DataConfig,
 }
 
 

@@ -140,6 +140,12 @@ class TraversalTask(composer.Task):
                                       self.cfg.image_width, robot.camera.depth_max)
         return self._camera
 
+    def close(self) -> None:
+        """Release the camera's GL contexts."""
+        if self._camera is not None:
+            self._camera.close()
+            self._camera = None
+
     def rgbd(self, physics) -> np.ndarray:
         """S_v: (4, H, W) float32: RGB scaled to [0, 1] and depth in metres."""
         rgb, depth = self.camera(physics).render(physics.data.ptr)

@@ -17,13 +17,14 @@ def _obj(node: DictConfig):
     return OmegaConf.to_object(node)
 
 
-def world_from_config(cfg: DictConfig, seed: int | None = None) -> World:
+def world_from_config(cfg: DictConfig, seed: int | None = None, difficulty: float | None = None) -> World:
     task: TaskConfig = _obj(cfg.task)
     robot: RobotConfig = _obj(cfg.robot)
     terrain: TerrainConfig = _obj(cfg.terrain)
     surfaces: SurfaceLibrary = _obj(cfg.surfaces)
     physics: PhysicsConfig = _obj(cfg.physics)
-    return build_world(robot, terrain, surfaces, float(cfg.difficulty), int(cfg.seed if seed is None else seed),
+    difficulty = float(cfg.difficulty if difficulty is None else difficulty)
+    return build_world(robot, terrain, surfaces, difficulty, int(cfg.seed if seed is None else seed),
                        physics, image_size=(task.image_height, task.image_width))
 
 

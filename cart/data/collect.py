@@ -1,0 +1,116 @@
+"""Data-collection episodes: at every decision, observe, label every candidate, act.
+
+One episode is a fresh course (its own terrain seed and difficulty) traversed by the
+composer :class:`~cart.data.task.TraversalTask`, stepped here with raw ``mj_step`` so
+the main trajectory and the branch rollouts step physics the same way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from cart.config.schema import CostConfig, DataConfig
+from cart.data.rollout import Brancher, Labels
+from cart.data.task import TraversalTask
+from cart.sim.setup import controller_factory, task_config, world_from_config
+from cart.tss import SequenceLibrary
+
+Chooser = Callable[[Labels | None, np.random.Generator, int], int]
+
+
+@dataclass(frozen=True)
+class EpisodeSeeds:
+    terrain: int
+    difficulty: float
+    behaviour: np.random.Generator
+
+
+def episode_seeds(data: DataConfig, shard: int, episode: int) -> EpisodeSeeds:
+    """Everything random about an episode, from (seed, shard, episode) alone."""
+    seq = np.random.SeedSequence([data.seed, shard, episode])
+    terrain_seq, difficulty_seq, behaviour_seq = seq.spawn(3)
+    lo, hi = data.difficulty_range
+    difficulty = float(np.random.default_rng(difficulty_seq).uniform(lo, hi))
+    return EpisodeSeeds(int(terrain_seq.generate_state(1)[0]), difficulty, np.random.default_rng(behaviour_seq))
+
+
+def behaviour_chooser(p_best: float) -> Chooser:
+    """Execute the best-labelled candidate with probability ``p_best``, else a random one."""
+
+    def choose(labels: Labels | None, rng: np.random.Generator, k: int) -> int:
+        explore = rng.random() >= p_best  # drawn every decision, so the stream never depends on labels
+        pick = int(rng.integers(k))
+        if labels is None or explore:
+            return pick
+        return int(np.argmin(labels.costs))
+
+    return choose
+
+
+class Episode:
+    """A traversal task on a compiled world, stepped one 0.4 s decision at a time."""
+
+    def __init__(self, cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds) -> None:
+        world = world_from_config(cfg, seed=seeds.terrain, difficulty=seeds.difficulty)
+        self.world, self.library, self.seeds = world, library, seeds
+        self.task = TraversalTask(world, controller_factory(cfg, world.robot), task_config(cfg),
+                                  control_substeps=cfg.physics.control_substeps)
+        self.physics, _ = world.compile()
+        self.task.after_compile(self.physics, None)
+        self.task.initialize_episode(self.physics, None)
+        m, d = self.physics.model.ptr, self.physics.data.ptr
+        self.model, self.data = m, d
+        self.substeps = int(cfg.physics.control_substeps)
+        self.ticks = int(round(library.decision_dt / (m.opt.timestep * self.substeps)))
+        cost: CostConfig = OmegaConf.to_object(cfg.cost)
+        self.brancher = Brancher(m, d, self.task.layout, self.task.controller, world.course, self.task.cfg,
+                                 world.robot.h0, cost, self.substeps, self.ticks)
+
+    @property
+    def done(self) -> bool:
+        return self.task.fell or self.task.success
+
+    def act(self, alpha: float, dh: float) -> None:
+        """Execute one decision's command on the main trajectory."""
+        action = (alpha, dh)
+        for _ in range(self.ticks):
+            self.task.before_step(self.physics, action, None)
+            mujoco.mj_step(self.model, self.data, self.substeps)
+            self.task.after_step(self.physics, None)
+            if self.done:
+                return
+
+    def observe(self) -> dict:
+        rgb, depth = self.task.camera(self.physics).render(self.data)
+        visual, physical = self.task.surfaces(self.physics)
+        return {"rgb": rgb, "depth": depth.astype(np.float16), "height_scan": self.task.height_scan(self.physics),
+                "proprio": self.task.proprio_window(), "visual": visual, "physical": physical}
+
+
+def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, max_samples: int,
+                choose: Chooser, label: bool = True, observe: bool = True) -> tuple[list[dict], np.ndarray]:
+    """Samples of one episode (at most ``max_samples``) and the final qpos."""
+    data: DataConfig = OmegaConf.to_object(cfg.data)
+    ep = Episode(cfg, library, seeds)
+    for _ in range(data.warmup_decisions):
+        ep.act(1.0, 0.0)
+    samples: list[dict] = []
+    for step in range(data.max_decisions):
+        if ep.done or len(samples) >= max_samples:
+            break
+        sample = ep.observe() if observe else {}
+        labels = ep.brancher.label(library) if label else None
+        k = choose(labels, seeds.behaviour, library.size)
+        if labels is not None:
+            sample.update(costs=labels.costs, cost_terms=labels.terms, fell=labels.fell)
+        sample.update(executed=k, step=step, difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
+        samples.append(sample)
+        alpha, dh = library.sequences[k, 0]
+        ep.act(float(alpha), float(dh))
+    ep.task.close()
+    return samples, ep.data.qpos.copy()

@@ -1,0 +1,137 @@
+"""Reading labelled-rollout datasets: a lazy torch Dataset and a LightningDataModule.
+
+Shards are verified against the manifest (size and sha256) before use, so a truncated
+or corrupt shard is named instead of failing mid-epoch. Train and validation are split
+by episode: consecutive decisions of one episode are near-duplicates, and letting them
+straddle the split would leak.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset
+
+from cart.data.generation import MANIFEST
+from cart.data.shards import DatasetError, open_shard, sha256_file
+
+
+def load_manifest(directory: Path, verify: bool = True) -> dict:
+    path = Path(directory) / MANIFEST
+    if not path.exists():
+        raise DatasetError(f"{path}: no manifest; the dataset is incomplete (rerun python -m cart.generate)")
+    try:
+        manifest = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise DatasetError(f"{path}: corrupt manifest: {err}") from err
+    if verify:
+        for shard in manifest["shards"]:
+            file = Path(directory) / shard["file"]
+            if not file.exists():
+                raise DatasetError(f"{file}: shard listed in the manifest is missing")
+            if sha256_file(file) != shard["sha256"]:
+                raise DatasetError(f"{file}: checksum differs from the manifest (truncated or corrupt shard)")
+    return manifest
+
+
+class LabelledRollouts(Dataset):
+    """Samples (shard, row) of one dataset; shard files open lazily in each process."""
+
+    def __init__(self, directory: Path, rows: list[tuple[str, int]], vocab: dict[str, list[str]]) -> None:
+        self.directory = Path(directory)
+        self.rows = rows
+        self.vocab = vocab
+        self._index = {k: {name: i for i, name in enumerate(v)} for k, v in vocab.items()}
+        self._files: dict[str, h5py.File] = {}
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def _file(self, name: str) -> h5py.File:
+        if name not in self._files:
+            self._files[name] = open_shard(self.directory / name)
+        return self._files[name]
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        name, row = self.rows[i]
+        f = self._file(name)
+        rgb = torch.from_numpy(f["rgb"][row].astype(np.float32) / 255.0)
+        depth = torch.from_numpy(f["depth"][row].astype(np.float32))[None]
+        return {
+            "rgbd": torch.cat([rgb, depth], dim=0),
+            "height_scan": torch.from_numpy(f["height_scan"][row]),
+            "proprio": torch.from_numpy(f["proprio"][row]),
+            "costs": torch.from_numpy(f["costs"][row]),
+            "cost_terms": torch.from_numpy(f["cost_terms"][row]),
+            "fell": torch.from_numpy(f["fell"][row]),
+            "executed": torch.tensor(int(f["executed"][row])),
+            "visual": torch.tensor(self._index["visual"][f["visual"][row].decode()]),
+            "physical": torch.tensor(self._index["physical"][f["physical"][row].decode()]),
+            "episode": torch.tensor(int(f["episode"][row])),
+        }
+
+    def __getstate__(self) -> dict:  # open files do not cross process boundaries
+        state = self.__dict__.copy()
+        state["_files"] = {}
+        return state
+
+
+def split_by_episode(episodes: np.ndarray, val_fraction: float, seed: int = 0) -> tuple[set[int], set[int]]:
+    """(train, val) episode ids: a seeded shuffle of unique episodes, ``val_fraction`` to val."""
+    unique = np.unique(episodes)
+    order = np.random.default_rng(seed).permutation(unique)
+    n_val = int(round(val_fraction * len(unique)))
+    if len(unique) >= 2 and val_fraction > 0:
+        n_val = min(max(n_val, 1), len(unique) - 1)
+    return set(order[n_val:].tolist()), set(order[:n_val].tolist())
+
+
+def index_dataset(directory: Path, verify: bool = True) -> tuple[dict, list[tuple[str, int, int]], dict]:
+    """Manifest, every (shard file, row, episode), and the surface-class vocabularies."""
+    manifest = load_manifest(directory, verify)
+    rows, names = [], {"visual": set(), "physical": set()}
+    for shard in manifest["shards"]:
+        with open_shard(Path(directory) / shard["file"]) as f:
+            rows += [(shard["file"], r, int(e)) for r, e in enumerate(f["episode"][:])]
+            for key in names:
+                names[key].update(v.decode() for v in f[key][:])
+    return manifest, rows, {k: sorted(v) for k, v in names.items()}
+
+
+class CartDataModule(L.LightningDataModule):
+    def __init__(self, directory: str | Path, batch_size: int = 64, val_fraction: float = 0.2,
+                 num_workers: int = 0, split_seed: int = 0) -> None:
+        super().__init__()
+        self.directory = Path(directory)
+        self.batch_size, self.val_fraction = batch_size, val_fraction
+        self.num_workers, self.split_seed = num_workers, split_seed
+        self.train_set: LabelledRollouts | None = None
+        self.val_set: LabelledRollouts | None = None
+        self.manifest: dict = {}
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.train_set is not None:
+            return
+        self.manifest, rows, vocab = index_dataset(self.directory)
+        train_eps, val_eps = split_by_episode(np.array([e for *_, e in rows]), self.val_fraction, self.split_seed)
+        self.train_set = LabelledRollouts(self.directory, [(f, r) for f, r, e in rows if e in train_eps], vocab)
+        self.val_set = LabelledRollouts(self.directory, [(f, r) for f, r, e in rows if e in val_eps], vocab)
+
+    def _loader(self, dataset: Dataset, shuffle: bool) -> DataLoader:
+        generator = torch.Generator().manual_seed(self.split_seed)
+        return DataLoader(dataset, batch_size=self.batch_size, shuffle=shuffle, num_workers=self.num_workers,
+                          generator=generator, persistent_workers=self.num_workers > 0)
+
+    def train_dataloader(self) -> DataLoader:
+        return self._loader(self.train_set, shuffle=True)
+
+    def val_dataloader(self) -> DataLoader:
+        return self._loader(self.val_set, shuffle=False)
+
+    def test_dataloader(self) -> DataLoader:
+        return self.val_dataloader()

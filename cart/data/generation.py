@@ -1,0 +1,236 @@
+"""Sharded, resumable, parallel generation of labelled-rollout datasets.
+
+A dataset lives in a directory keyed by a hash of everything that determines its
+content. Shard ``i`` holds ``data.shard_size`` samples from episodes seeded by
+(data.seed, i, episode), so shards are independent: any number of workers, any order,
+any interruption gives the same bytes. Shards appear atomically; a rerun keeps finished
+ones. ``manifest.json`` (per-shard sha256) is written once every shard exists.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import queue as queue_module
+import threading
+from dataclasses import asdict
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from cart.config.schema import DataConfig
+from cart.data.collect import behaviour_chooser, episode_seeds, run_episode
+from cart.data.cost import validate_cost
+from cart.data.shards import DatasetError, open_shard, sha256_file, write_shard
+from cart.errors import ConfigError
+from cart.tss import SequenceLibrary, build_library
+
+MANIFEST = "manifest.json"
+CONFIG = "config.json"
+_EPISODES_PER_SHARD = 10_000  # episode ids are shard * this + index: unique across shards
+
+
+def _container(node: DictConfig) -> dict:
+    return OmegaConf.to_container(node, resolve=True)
+
+
+def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
+    """Everything that determines a dataset's bytes (and nothing that does not, like workers)."""
+    data: DataConfig = OmegaConf.to_object(cfg.data)
+    keep = ("seed", "shard_size", "difficulty_range", "max_decisions", "warmup_decisions", "p_best")
+    return {
+        "robot": _container(cfg.robot), "terrain": _container(cfg.terrain), "surfaces": _container(cfg.surfaces),
+        "controller": _container(cfg.controller), "physics": _container(cfg.physics), "task": _container(cfg.task),
+        "tss": _container(cfg.tss), "library_hash": library.content_hash, "cost": _container(cfg.cost),
+        "data": {k: v for k, v in asdict(data).items() if k in keep},
+    }
+
+
+def canonical_json(obj) -> bytes:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()
+
+
+def spec_hash(spec: dict) -> str:
+    return hashlib.sha256(canonical_json(spec)).hexdigest()[:12]
+
+
+def validate_data(cfg: DictConfig) -> DataConfig:
+    data: DataConfig = OmegaConf.to_object(cfg.data)
+    checks = [("data.num_samples", data.num_samples >= 1, ">= 1"), ("data.shard_size", data.shard_size >= 1, ">= 1"),
+              ("data.workers", data.workers >= 1, ">= 1"), ("data.max_decisions", data.max_decisions >= 1, ">= 1"),
+              ("data.p_best", 0.0 <= data.p_best <= 1.0, "in [0, 1]"),
+              ("data.num_jobs", data.num_jobs >= 1, ">= 1"),
+              ("data.job", 0 <= data.job < data.num_jobs, "in [0, data.num_jobs)")]
+    for key, ok, allowed in checks:
+        if not ok:
+            raise ConfigError(f"{key}={OmegaConf.select(cfg, key)}: must be {allowed}")
+    lo, hi = data.difficulty_range
+    if not 0.0 <= lo <= hi <= 1.0:
+        raise ConfigError(f"data.difficulty_range={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")
+    validate_cost(OmegaConf.to_object(cfg.cost))
+    return data
+
+
+def dataset_dir(cfg: DictConfig, digest: str) -> Path:
+    if cfg.data.dir:
+        return Path(cfg.data.dir).expanduser()
+    return Path(cfg.data.root).expanduser() / f"{cfg.robot.name}-{cfg.terrain.name}-{digest}"
+
+
+def prepare_dir(path: Path, spec: dict, digest: str, key: str) -> None:
+    """Create the dataset directory, or check that the one there holds this dataset."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".write_test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(f"{key}: cannot write dataset directory {path}: {err.strerror or err}") from err
+    config = path / CONFIG
+    if config.exists():
+        existing = json.loads(config.read_text()).get("hash")
+        if existing != digest:
+            raise ConfigError(
+                f"{key}: {path} holds a dataset with config hash {existing}, but this config hashes to {digest}; "
+                "choose another data.dir (or data.root); nothing was changed"
+            )
+        return
+    tmp = config.with_name(CONFIG + ".tmp")
+    tmp.write_text(json.dumps({"hash": digest, "spec": spec}, indent=2, sort_keys=True))
+    os.replace(tmp, config)
+
+
+def shard_path(directory: Path, shard: int) -> Path:
+    return directory / f"shard_{shard:05d}.h5"
+
+
+def shard_is_complete(path: Path, expected: int) -> bool:
+    if not path.exists():
+        return False
+    try:
+        with open_shard(path) as f:
+            return len(f["executed"]) == expected
+    except DatasetError:
+        return False
+
+
+# -- one shard ---------------------------------------------------------------------------
+_progress = None  # a worker's queue for per-sample progress
+
+
+def _init_worker(queue) -> None:
+    global _progress
+    _progress = queue
+    os.environ["LP_NUM_THREADS"] = "1"  # software GL: one rendering thread per worker
+
+
+def generate_shard(cfg: DictConfig, shard: int, directory: str) -> tuple[int, str]:
+    """Generate shard ``shard`` (unless already complete) and return (shard, sha256)."""
+    data: DataConfig = OmegaConf.to_object(cfg.data)
+    path = shard_path(Path(directory), shard)
+    if shard_is_complete(path, data.shard_size):
+        if _progress is not None:
+            _progress.put(data.shard_size)
+        return shard, sha256_file(path)
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    choose = behaviour_chooser(data.p_best)
+    samples: list[dict] = []
+    episode = 0
+    while len(samples) < data.shard_size:
+        seeds = episode_seeds(data, shard, episode)
+        new, _ = run_episode(cfg, library, seeds, data.shard_size - len(samples), choose)
+        for s in new:
+            s["episode"] = shard * _EPISODES_PER_SHARD + episode
+        samples += new
+        if _progress is not None:
+            _progress.put(len(new))
+        episode += 1
+    attrs = {"robot": cfg.robot.name, "terrain": cfg.terrain.name, "shard": shard,
+             "library_hash": library.content_hash, "num_candidates": library.size}
+    return shard, write_shard(path, samples, attrs)
+
+
+def _run_shard(args) -> tuple[int, str]:
+    return generate_shard(*args)
+
+
+# -- the whole dataset -------------------------------------------------------------------
+def write_manifest(directory: Path, digest: str, library: SequenceLibrary, data: DataConfig,
+                   checksums: dict[int, str]) -> str:
+    shards = [{"file": shard_path(directory, i).name, "samples": data.shard_size, "sha256": checksums[i]}
+              for i in sorted(checksums)]
+    manifest = {"config_hash": digest, "library_hash": library.content_hash, "num_candidates": library.size,
+                "seq_len": library.seq_len, "samples": data.shard_size * len(shards), "shards": shards}
+    blob = canonical_json(manifest)
+    tmp = directory / (MANIFEST + ".tmp")
+    tmp.write_bytes(blob)
+    os.replace(tmp, directory / MANIFEST)
+    return hashlib.sha256(blob).hexdigest()
+
+
+def generate(cfg: DictConfig, progress: bool = True) -> dict:
+    """Generate (or complete) the dataset of ``cfg``; the summary that the CLI prints."""
+    data = validate_data(cfg)
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    spec = dataset_spec(cfg, library)
+    digest = spec_hash(spec)
+    directory = dataset_dir(cfg, digest)
+    prepare_dir(directory, spec, digest, "data.dir" if cfg.data.dir else "data.root")
+    num_shards = -(-data.num_samples // data.shard_size)
+    mine = [i for i in range(num_shards) if i % data.num_jobs == data.job]
+    checksums = _run_shards(cfg, mine, directory, data, progress)
+    # With several jobs, whichever finds every shard present writes the manifest.
+    for i in range(num_shards):
+        if i not in checksums and shard_is_complete(shard_path(directory, i), data.shard_size):
+            checksums[i] = sha256_file(shard_path(directory, i))
+    if len(checksums) < num_shards:
+        return {"dir": str(directory), "samples": data.shard_size * len(checksums), "manifest_sha256": None,
+                "pending_shards": num_shards - len(checksums)}
+    manifest_sha = write_manifest(directory, digest, library, data, checksums)
+    return {"dir": str(directory), "samples": data.shard_size * num_shards, "manifest_sha256": manifest_sha}
+
+
+def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataConfig,
+                progress: bool) -> dict[int, str]:
+    total = len(shards) * data.shard_size
+    bar = tqdm(total=total, unit="sample", desc="labelling", disable=not progress, smoothing=0.1)
+    checksums: dict[int, str] = {}
+    ctx = mp.get_context("spawn")
+    queue = ctx.Queue() if data.workers > 1 else None
+    if queue is None:
+        _init_worker(_InlineProgress(bar))
+        try:
+            for i in shards:
+                _, checksums[i] = generate_shard(cfg, i, str(directory))
+        finally:
+            _init_worker(None)
+    else:
+        stop = threading.Event()
+        pump = threading.Thread(target=_pump, args=(queue, bar, stop), daemon=True)
+        pump.start()
+        with ctx.Pool(data.workers, initializer=_init_worker, initargs=(queue,)) as pool:
+            for i, sha in pool.imap_unordered(_run_shard, [(cfg, i, str(directory)) for i in shards]):
+                checksums[i] = sha
+        stop.set()
+        pump.join()
+    bar.close()
+    return checksums
+
+
+class _InlineProgress:
+    def __init__(self, bar: tqdm) -> None:
+        self.bar = bar
+
+    def put(self, n: int) -> None:
+        self.bar.update(n)
+
+
+def _pump(queue, bar: tqdm, stop: threading.Event) -> None:
+    while not stop.is_set() or not queue.empty():
+        try:
+            bar.update(queue.get(timeout=0.2))
+        except queue_module.Empty:
+            continue
