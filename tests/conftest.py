@@ -4,7 +4,8 @@ from pathlib import Path
 
 import mujoco
 import pytest
-from hydra import compose, initialize_config_dir
+from hydra import compose as hydra_compose
+from hydra import initialize_config_dir
 from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401
@@ -16,9 +17,13 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 
 
-def compose_walk(*overrides: str) -> DictConfig:
+def compose(config: str, *overrides: str) -> DictConfig:
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        return compose("walk", overrides=list(overrides))
+        return hydra_compose(config, overrides=list(overrides))
+
+
+def compose_walk(*overrides: str) -> DictConfig:
+    return compose("walk", *overrides)
 
 
 class Sim:

@@ -1,0 +1,109 @@
+"""python -m cart.generate end to end: resume after SIGKILL, workers, bad input, corrupt shards."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cart.data.datamodule import CartDataModule
+from cart.data.shards import DatasetError
+from conftest import ROOT
+
+TINY = ["terrain=flat", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[0.0,0.04]", "tss.seq_len=1",
+        "data.shard_size=3", "data.max_decisions=4", "task.image_height=24", "task.image_width=32"]
+
+
+def run_generate(*overrides: str, flags: tuple[str, ...] = (), timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "cart.generate", *flags, *TINY, *overrides], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def summary(result: subprocess.CompletedProcess) -> dict:
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    assert len(lines) == 1
+    return json.loads(lines[0])
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """An uninterrupted two-worker run of 4 shards."""
+    root = tmp_path_factory.mktemp("ref")
+    return summary(run_generate("data.num_samples=12", "data.workers=2", f"data.root={root}"))
+
+
+def test_one_worker_gives_the_same_dataset_as_two(reference, tmp_path):
+    out = summary(run_generate("data.num_samples=12", "data.workers=1", f"data.root={tmp_path}"))
+    assert out["manifest_sha256"] == reference["manifest_sha256"]
+    assert Path(out["dir"]).name == Path(reference["dir"]).name  # the directory is keyed by the config hash
+
+
+def test_sigkill_then_rerun_gives_the_uninterrupted_dataset(reference, tmp_path):
+    args = [sys.executable, "-m", "cart.generate", *TINY, "data.num_samples=12", "data.workers=1",
+            f"data.root={tmp_path}"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and not list(tmp_path.glob("*/shard_00001.h5")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    directory = next(tmp_path.iterdir())
+    assert not (directory / "manifest.json").exists()  # killed before the end
+    out = summary(run_generate("data.num_samples=12", "data.workers=1", f"data.root={tmp_path}"))
+    assert out["manifest_sha256"] == reference["manifest_sha256"]
+    assert not list(directory.glob("*.tmp"))
+
+
+@pytest.mark.parametrize(("overrides", "needle"), [
+    (["tss.seq_len=0"], "tss.seq_len"),
+    (["tss.alphas=[]"], "tss.alphas"),
+    (["tss.alphas=[0.0,1.0]"], "tss.alphas"),
+    (["cost.w_dq=0", "cost.w_track=0", "cost.w_effort=0"], "cost.w_dq"),
+    (["cost.tracking=sideways"], "cost.tracking"),
+    (["data.root=/proc/cart-cannot-write"], "data.root"),
+])
+def test_bad_input_gives_one_clear_error(overrides, needle, tmp_path):
+    result = run_generate("data.num_samples=3", f"data.root={tmp_path}", *overrides)
+    assert result.returncode != 0
+    assert needle in result.stderr and "Traceback" not in result.stderr
+
+
+def test_directory_of_another_dataset_is_refused_and_kept(reference):
+    directory = Path(reference["dir"])
+    before = {p.name: p.stat().st_mtime_ns for p in directory.iterdir()}
+    result = run_generate("data.num_samples=12", f"data.dir={directory}", "tss.dhs=[0.0]")
+    assert result.returncode != 0 and "data.dir" in result.stderr and "config hash" in result.stderr
+    assert {p.name: p.stat().st_mtime_ns for p in directory.iterdir()} == before
+
+
+def test_corrupt_shard_is_named(reference, tmp_path):
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for p in Path(reference["dir"]).iterdir():
+        (copy / p.name).write_bytes(p.read_bytes())
+    shard = copy / "shard_00002.h5"
+    shard.write_bytes(shard.read_bytes()[: shard.stat().st_size // 2])
+    with pytest.raises(DatasetError, match="shard_00002.h5"):
+        CartDataModule(copy).setup()
+
+
+@pytest.mark.slow
+def test_multirun_jobs_through_submitit_local(reference, tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+    result = run_generate("hydra/launcher=submitit_local", f"hydra.sweep.dir={tmp_path / 'sweep'}",
+                          "data.num_samples=12", "data.workers=1", "data.num_jobs=2", "data.job=0,1",
+                          f"data.root={tmp_path / 'data'}", flags=("-m",))
+    assert result.returncode == 0, result.stderr
+    directory = next((tmp_path / "data").iterdir())
+    manifest = json.loads((directory / "manifest.json").read_text())
+    assert len(manifest["shards"]) == 4
+    ref_manifest = json.loads((Path(reference["dir"]) / "manifest.json").read_text())
+    assert manifest == ref_manifest
