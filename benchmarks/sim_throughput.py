@@ -1,3 +1,4 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
 """Physics throughput with and without the low-level controller in the loop.
 
 Measures, side by side in one run on the same model and terrain: raw ``mj_step`` steps/s
@@ -9,6 +10,8 @@ controller-in-the-loop / raw (1.0 would mean the controller costs nothing).
 """
 
 from __future__ import annotations
+
+import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 import argparse
 import json

@@ -76,9 +76,10 @@ class CostAccumulator:
         slip = float(meas.stance_slip_speed(data, lay).sum())
         v = meas.base_velocity_yaw_frame(data, lay)
         track = math.hypot(v_target[0] - v[0], v_target[1] - v[1])
-        self.sums[0] += slip * self._inv_v
-        self.sums[1] += track * self._inv_v
-        self.sums[2] += meas.torque_effort(data, lay) * self._inv_tau2
+        sums = self.sums
+        sums[0] += slip * self._inv_v
+        sums[1] += track * self._inv_v
+        sums[2] += meas.torque_effort(data, lay) * self._inv_tau2
         self.ticks += 1
 
     def result(self, horizon_ticks: int, fell: bool) -> tuple[float, np.ndarray]:

@@ -63,7 +63,7 @@ class Brancher:
                 self.physics_steps += self.substeps
                 target = (command.vx, command.vy) if self.commanded else v_ref
                 acc.add_tick(d, target)
-                ground = float(self.course.height_at(d.qpos[q], d.qpos[q + 1]))
+                ground = self.course.height_at_point(d.qpos[q], d.qpos[q + 1])
                 if meas.fell(d, lay, ground, self._min_height, self._tilt_cos):
                     fell = True
                     break

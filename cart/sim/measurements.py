@@ -48,20 +48,21 @@ def contact_point_velocity(data: mujoco.MjData, layout: RobotLayout) -> np.ndarr
     """Horizontal velocity (4, 2) of each foot's lowest point, the contact point.
 
     A sphere foot that rolls has a moving centre but a resting contact point, so slip is
-    measured at the contact: v_centre + omega x (-r z).
+    measured at the contact: v_centre + omega x (-r z) = (vx - r wy, vy + r wx).
     """
-    sd = data.sensordata
-    lin = sd[layout.foot_linvel_adr[:, None] + np.arange(3)]
-    ang = sd[layout.foot_angvel_adr[:, None] + np.arange(3)]
+    v = data.sensordata[layout.foot_vel_index]  # (4, 6): linvel xyz, angvel xyz
     r = layout.kinematics.foot_radius
-    # omega x (0, 0, -r) = (-r * omega_y, r * omega_x, 0)
-    return np.stack([lin[:, 0] - r * ang[:, 1], lin[:, 1] + r * ang[:, 0]], axis=1)
+    out = v[:, :2].copy()
+    out[:, 0] -= r * v[:, 4]
+    out[:, 1] += r * v[:, 3]
+    return out
 
 
 def stance_slip_speed(data: mujoco.MjData, layout: RobotLayout, threshold: float = 1.0) -> np.ndarray:
     """Tangential contact-point speed (4,) of stance feet, zero for feet in the air."""
-    speed = np.linalg.norm(contact_point_velocity(data, layout), axis=1)
-    return np.where(stance_mask(data, layout, threshold), speed, 0.0)
+    v = contact_point_velocity(data, layout)
+    speed = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
+    return speed * stance_mask(data, layout, threshold)
 
 
 def joint_torques(data: mujoco.MjData, layout: RobotLayout) -> np.ndarray:
@@ -82,4 +83,4 @@ def fell(data: mujoco.MjData, layout: RobotLayout, ground_height: float, min_hei
         return True
     if data.qpos[layout.free_qpos + 2] - ground_height < min_height:
         return True
-    return bool(data.ncon and np.isin(data.contact.geom[:data.ncon], layout.fall_geoms).any())
+    return bool(data.ncon and layout.fall_mask[data.contact.geom[:data.ncon]].any())

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 import mujoco
 import numpy as np
@@ -19,10 +20,15 @@ def make_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Rend
         return mujoco.Renderer(model, height=height, width=width)
     except Exception as err:  # the GL backends raise assorted types
         backend = os.environ.get("MUJOCO_GL", "<unset>")
+        # mujoco fixes its backend when first imported; a mismatch means it came before cart.
+        seen = getattr(sys.modules.get("mujoco.rendering.classic.gl_context"), "_MUJOCO_GL", backend)
+        hint = "" if seen == backend else (
+            f"; mujoco was imported while MUJOCO_GL was {seen or '<unset>'!r}: import cart before mujoco, "
+            "or export MUJOCO_GL before starting Python")
         raise RenderingError(
             f"rendering failed with MUJOCO_GL={backend} ({type(err).__name__}: {err}); try MUJOCO_GL=egl "
             f"(GPU or software EGL, needs libegl1), MUJOCO_GL=osmesa (needs libosmesa6), or MUJOCO_GL=glfw "
-            f"with a display"
+            f"with a display{hint}"
         ) from err
 
 

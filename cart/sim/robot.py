@@ -61,6 +61,8 @@ class RobotLayout:
     gyro_adr: int
     accel_adr: int
     fall_geoms: np.ndarray
+    fall_mask: np.ndarray  # (ngeom,) bool: fall_geoms as a lookup table (the fall check runs every tick)
+    foot_vel_index: np.ndarray  # (4, 6) sensordata indices: foot site linvel xyz, angvel xyz
     camera: int
     mass: float
     kinematics: LegKinematics
@@ -84,6 +86,11 @@ def resolve_layout(model: mujoco.MjModel, cfg: RobotConfig, prefix: str = "") ->
         raise ConfigError("robot: the compiled model has no free joint for the base")
     joints = [_id(model, J, prefix + jn, f"robot.legs.{leg}.joints") for leg in LEGS for jn in names.legs[leg][0]]
     sensor = lambda n: int(model.sensor_adr[_id(model, mujoco.mjtObj.mjOBJ_SENSOR, prefix + n, "sensor")])  # noqa: E731
+    fall_geoms = _fall_geoms(model, trunk, [_id(model, G, prefix + g, "robot.fall_geoms") for g in names.fall_geoms])
+    fall_mask = np.zeros(model.ngeom, dtype=bool)
+    fall_mask[fall_geoms] = True
+    linvel = np.array([sensor(f"{leg}_foot_linvel") for leg in LEGS])
+    angvel = np.array([sensor(f"{leg}_foot_angvel") for leg in LEGS])
     layout = RobotLayout(
         free_qpos=int(model.jnt_qposadr[free[0]]),
         free_dof=int(model.jnt_dofadr[free[0]]),
@@ -95,11 +102,13 @@ def resolve_layout(model: mujoco.MjModel, cfg: RobotConfig, prefix: str = "") ->
         foot_geoms=np.array([_id(model, G, prefix + names.legs[leg][1], "foot_geom") for leg in LEGS]),
         foot_sites=np.array([_id(model, S, prefix + foot_site(leg), "foot_site") for leg in LEGS]),
         touch_adr=np.array([sensor(f"{leg}_touch") for leg in LEGS]),
-        foot_linvel_adr=np.array([sensor(f"{leg}_foot_linvel") for leg in LEGS]),
-        foot_angvel_adr=np.array([sensor(f"{leg}_foot_angvel") for leg in LEGS]),
+        foot_linvel_adr=linvel,
+        foot_angvel_adr=angvel,
         gyro_adr=sensor(f"{IMU_SITE}_gyro"),
         accel_adr=sensor(f"{IMU_SITE}_accel"),
-        fall_geoms=_fall_geoms(model, trunk, [_id(model, G, prefix + g, "robot.fall_geoms") for g in names.fall_geoms]),
+        fall_geoms=fall_geoms,
+        fall_mask=fall_mask,
+        foot_vel_index=np.concatenate([linvel[:, None] + np.arange(3), angvel[:, None] + np.arange(3)], axis=1),
         camera=_id(model, mujoco.mjtObj.mjOBJ_CAMERA, prefix + CAMERA_NAME, "camera"),
         mass=float(model.body_subtreemass[trunk]),
         kinematics=_leg_kinematics(model, cfg, names, prefix),

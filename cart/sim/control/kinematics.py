@@ -22,8 +22,9 @@ def inverse_kinematics(kin: LegKinematics, feet: np.ndarray) -> np.ndarray:
     q_abad = np.arctan2(z, y) - np.arctan2(planar, d)
     u, w = -x, -planar  # backward and downward coordinates in the leg plane
     l1, l2 = kin.l1, kin.l2
-    dist2 = np.clip(u * u + w * w, (l1 - l2) ** 2 + 1e-4, (l1 + l2) ** 2 * 0.9995)
-    cos_knee = np.clip((dist2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
+    # maximum/minimum rather than np.clip: its wrapper dominates on 4-element arrays.
+    dist2 = np.minimum(np.maximum(u * u + w * w, (l1 - l2) ** 2 + 1e-4), (l1 + l2) ** 2 * 0.9995)
+    cos_knee = np.minimum(np.maximum((dist2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0), 1.0)
     th3 = kin.knee_sign * np.arccos(cos_knee)
     th2 = np.arctan2(u, w) - np.arctan2(l2 * np.sin(th3), l1 + l2 * np.cos(th3))
     out = np.empty((4, 3))

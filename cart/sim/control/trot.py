@@ -31,7 +31,7 @@ _GRAVITY = 9.81
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
+    x = np.minimum(np.maximum(x, 0.0), 1.0)  # np.clip's wrapper costs more than the maths here
     return x * x * (3.0 - 2.0 * x)
 
 
@@ -71,6 +71,7 @@ class TrotController:
         self._under_hips = self.kin.hip.copy()
         self._under_hips[:, 1] += self.kin.lateral
         self.nominal = self._under_hips.copy()
+        self._step_lo, self._step_hi = self.nominal - self.cfg.max_step, self.nominal + self.cfg.max_step
         self.weight = layout.mass * _GRAVITY
         self.max_grad = math.tan(math.radians(self.cfg.max_slope_deg))
         self.stance_time = self.cfg.period * (1 - self.cfg.swing_fraction)
@@ -96,6 +97,7 @@ class TrotController:
         com = rot.T @ (data.subtree_com[lay.trunk_body] - data.xpos[lay.trunk_body])
         self.nominal = self._under_hips.copy()
         self.nominal[:, :2] += com[:2]
+        self._step_lo, self._step_hi = self.nominal - self.cfg.max_step, self.nominal + self.cfg.max_step
         st = TrotState()
         st.targets = self.nominal.copy()
         st.targets[:, 2] = -(self.robot.h0 - self.kin.foot_radius)
@@ -137,9 +139,10 @@ class TrotController:
         # servo compliance couples vertical load into fore-aft foot motion (its sign set by
         # the knee direction), and slopes pull, so a pure kinematic gait drifts.
         vx_cmd, vy_cmd, wz = command.vx, command.vy, command.yaw_rate
-        st.v_bias += cfg.velocity_ki * dt * np.array([vx_cmd - vhx, vy_cmd - vhy])
-        np.clip(st.v_bias, -cfg.max_velocity_bias, cfg.max_velocity_bias, out=st.v_bias)
-        vx, vy = vx_cmd + st.v_bias[0], vy_cmd + st.v_bias[1]
+        bias, cap, gain = st.v_bias, cfg.max_velocity_bias, cfg.velocity_ki * dt
+        bias[0] = max(-cap, min(cap, bias[0] + gain * (vx_cmd - vhx)))
+        bias[1] = max(-cap, min(cap, bias[1] + gain * (vy_cmd - vhy)))
+        vx, vy = vx_cmd + bias[0], vy_cmd + bias[1]
         tx, ty = st.targets[:, 0], st.targets[:, 1]
         stance = ~swing
         tx[stance] -= (vx - wz * ty[stance]) * dt
@@ -149,8 +152,8 @@ class TrotController:
         half = 0.5 * self.stance_time
         hold_x = self.nominal[:, 0] + (vx - wz * self.nominal[:, 1]) * half + cfg.raibert_gain * (vhx - vx_cmd)
         hold_y = self.nominal[:, 1] + (vy + wz * self.nominal[:, 0]) * half + cfg.raibert_gain * (vhy - vy_cmd)
-        hold_x = np.clip(hold_x, self.nominal[:, 0] - cfg.max_step, self.nominal[:, 0] + cfg.max_step)
-        hold_y = np.clip(hold_y, self.nominal[:, 1] - cfg.max_step, self.nominal[:, 1] + cfg.max_step)
+        hold_x = np.minimum(np.maximum(hold_x, self._step_lo[:, 0]), self._step_hi[:, 0])
+        hold_y = np.minimum(np.maximum(hold_y, self._step_lo[:, 1]), self._step_hi[:, 1])
         # Feet travel forward only while high (20-80 % of swing) so they do not trip on bumps.
         blend = _smoothstep((s_swing - 0.2) / 0.6)
         # A foot that meets the ground late in its swing stays where it touched rather

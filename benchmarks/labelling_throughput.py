@@ -1,0 +1,114 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
+"""Labelling throughput: samples/s, branch physics steps/s vs raw mj_step, worker speed-up.
+
+Side by side in one run on the same model and terrain:
+  * raw single-thread ``mj_step`` steps/s, replaying the controls each branch applied
+    from the same state (the same trajectories, without controller or cost),
+  * physics steps/s inside branch rollouts (controller, cost and fall checks in the loop),
+    their ratio under ``ratio``,
+  * end-to-end labelled samples/s of ``cart.generate`` with 1 and with 2 workers
+    (``samples_per_s`` is the 1-worker figure; ``worker_speedup`` = 2-worker / 1-worker).
+Writes benchmarks/results/labelling_throughput.json.
+
+    python benchmarks/labelling_throughput.py [--samples 16] [--decisions 4] [overrides ...]
+"""
+
+from __future__ import annotations
+
+import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+import cart.config.store  # noqa: F401
+from cart.data.collect import Episode, episode_seeds
+from cart.data.generation import generate
+from cart.sim.snapshot import restore_snapshot, take_snapshot
+from cart.tss import build_library
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+class _Recording:
+    """Wraps a controller and records the controls it writes, for a raw replay."""
+
+    def __init__(self, controller) -> None:
+        self.inner, self.controls = controller, []
+
+    def compute(self, data, command):
+        out = self.inner.compute(data, command)
+        self.controls.append(data.ctrl.copy())
+        return out
+
+
+def branch_ratio(cfg, decisions: int) -> dict:
+    """Branch rollouts vs raw mj_step replaying the very same controls from the same state."""
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    ep = Episode(cfg, library, episode_seeds(OmegaConf.to_object(cfg.data), 0, 0))
+    ep.act(1.0, 0.0)
+    m, d, ctl, brancher = ep.model, ep.data, ep.task.controller, ep.brancher
+    branch_time = raw_time = 0.0
+    steps = 0
+    for _ in range(decisions):
+        snap = take_snapshot(m, d, ctl)
+        for seq in library.sequences:  # interleaved per candidate, so machine noise hits both alike
+            restore_snapshot(m, d, ctl, snap)
+            recorder = _Recording(ctl)
+            brancher.controller = recorder
+            start = time.perf_counter()
+            brancher.rollout(seq)
+            branch_time += time.perf_counter() - start
+            brancher.controller = ctl
+            restore_snapshot(m, d, ctl, snap)
+            start = time.perf_counter()
+            for ctrl in recorder.controls:
+                d.ctrl[:] = ctrl
+                mujoco.mj_step(m, d, ep.substeps)
+            raw_time += time.perf_counter() - start
+            steps += len(recorder.controls) * ep.substeps
+        restore_snapshot(m, d, ctl, snap)
+        ep.act(1.0, 0.0)
+    ep.task.close()
+    branch, raw = steps / branch_time, steps / raw_time
+    return {"num_candidates": library.size, "branch_steps_per_s": branch, "raw_steps_per_s": raw,
+            "ratio": branch / raw}
+
+
+def samples_per_s(cfg, samples: int, workers: int) -> float:
+    with tempfile.TemporaryDirectory() as root:
+        run = OmegaConf.merge(cfg, {"data": {"root": root, "workers": workers, "num_samples": samples,
+                                             "shard_size": max(1, samples // (2 * workers))}})
+        start = time.perf_counter()
+        generate(run, progress=False)
+        return samples / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=16)
+    parser.add_argument("--decisions", type=int, default=4)
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "labelling_throughput.json")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides of conf/generate.yaml")
+    args = parser.parse_args()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("generate", overrides=args.overrides)
+    result = {"robot": cfg.robot.name, "terrain": cfg.terrain.name, "overrides": args.overrides}
+    result.update(branch_ratio(cfg, args.decisions))
+    one = samples_per_s(cfg, args.samples, 1)
+    two = samples_per_s(cfg, args.samples, 2)
+    result.update({"samples_per_s": one, "samples_per_s_2_workers": two, "worker_speedup": two / one,
+                   "mujoco": mujoco.__version__})
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
