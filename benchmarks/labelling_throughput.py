@@ -10,7 +10,7 @@ Side by side in one run on the same model and terrain:
     (``samples_per_s`` is the 1-worker figure; ``worker_speedup`` = 2-worker / 1-worker).
 Writes benchmarks/results/labelling_throughput.json.
 
-    python benchmarks/labelling_throughput.py [--samples 16] [--decisions 4] [overrides ...]
+    python benchmarks/labelling_throughput.py [--samples 48] [--decisions 4] [overrides ...]
 """
 
 from __future__ import annotations
@@ -30,22 +30,23 @@ from omegaconf import OmegaConf
 import cart.config.store  # noqa: F401
 from cart.data.collect import Episode, episode_seeds
 from cart.data.generation import generate
-from cart.sim.snapshot import restore_snapshot, take_snapshot
 from cart.tss import build_library
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 class _Recording:
-    """Wraps a controller and records the controls it writes, for a raw replay."""
+    """Stands in for the controller and records the controls it writes to each branch."""
 
     def __init__(self, controller) -> None:
         self.inner, self.controls = controller, []
 
-    def compute(self, data, command):
-        out = self.inner.compute(data, command)
-        self.controls.append(data.ctrl.copy())
-        return out
+    def get_state(self):
+        return self.inner.get_state()
+
+    def compute_batch(self, state, datas, commands, inputs=None):
+        self.inner.compute_batch(state, datas, commands, inputs)
+        self.controls.append([d.ctrl.copy() for d in datas])
 
 
 def branch_ratio(cfg, decisions: int) -> dict:
@@ -53,27 +54,29 @@ def branch_ratio(cfg, decisions: int) -> dict:
     library = build_library(OmegaConf.to_object(cfg.tss))
     ep = Episode(cfg, library, episode_seeds(OmegaConf.to_object(cfg.data), 0, 0))
     ep.act(1.0, 0.0)
-    m, d, ctl, brancher = ep.model, ep.data, ep.task.controller, ep.brancher
+    m, d, brancher = ep.model, ep.data, ep.brancher
+    dt = m.opt.timestep * ep.substeps
     branch_time = raw_time = 0.0
     steps = 0
-    for _ in range(decisions):
-        snap = take_snapshot(m, d, ctl)
-        for seq in library.sequences:  # interleaved per candidate, so machine noise hits both alike
-            restore_snapshot(m, d, ctl, snap)
-            recorder = _Recording(ctl)
-            brancher.controller = recorder
+    for _ in range(decisions):  # alternating, so machine noise hits both alike
+        brancher.physics_steps = 0
+        start = time.perf_counter()
+        brancher.label(library)
+        branch_time += time.perf_counter() - start
+        steps += brancher.physics_steps
+        recorder, ctl = _Recording(brancher.controller), brancher.controller
+        brancher.controller = recorder
+        brancher.label(library)  # the same trajectories again, recording their controls
+        brancher.controller = ctl
+        ticks = [round((b.time - d.time) / dt) for b in brancher._pool[:library.size]]
+        replay = mujoco.MjData(m)
+        for i, n in enumerate(ticks):
+            mujoco.mj_copyData(replay, m, d)
             start = time.perf_counter()
-            brancher.rollout(seq)
-            branch_time += time.perf_counter() - start
-            brancher.controller = ctl
-            restore_snapshot(m, d, ctl, snap)
-            start = time.perf_counter()
-            for ctrl in recorder.controls:
-                d.ctrl[:] = ctrl
-                mujoco.mj_step(m, d, ep.substeps)
+            for tick in recorder.controls[:n]:
+                replay.ctrl[:] = tick[i]
+                mujoco.mj_step(m, replay, ep.substeps)
             raw_time += time.perf_counter() - start
-            steps += len(recorder.controls) * ep.substeps
-        restore_snapshot(m, d, ctl, snap)
         ep.act(1.0, 0.0)
     ep.task.close()
     branch, raw = steps / branch_time, steps / raw_time
@@ -83,8 +86,9 @@ def branch_ratio(cfg, decisions: int) -> dict:
 
 def samples_per_s(cfg, samples: int, workers: int) -> float:
     with tempfile.TemporaryDirectory() as root:
+        # The same shards for both worker counts: 8 of them, so two workers stay busy.
         run = OmegaConf.merge(cfg, {"data": {"root": root, "workers": workers, "num_samples": samples,
-                                             "shard_size": max(1, samples // (2 * workers))}})
+                                             "shard_size": max(1, samples // 8)}})
         start = time.perf_counter()
         generate(run, progress=False)
         return samples / (time.perf_counter() - start)
@@ -92,7 +96,7 @@ def samples_per_s(cfg, samples: int, workers: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--samples", type=int, default=16)
+    parser.add_argument("--samples", type=int, default=48)
     parser.add_argument("--decisions", type=int, default=4)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "labelling_throughput.json")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides of conf/generate.yaml")

@@ -5,6 +5,7 @@ defaults:
   - terrain: rough
   - surfaces: default
   - controller: trot
+  - optional controller_tuning: ${robot}  # per-robot gait overrides, e.g. spot
   - task: traverse
   - physics: default
   - override hydra/job_logging: none

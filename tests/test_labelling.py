@@ -9,7 +9,6 @@ from omegaconf import OmegaConf
 from cart.data.collect import Episode, behaviour_chooser, episode_seeds, run_episode
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
-from cart.sim.snapshot import restore_snapshot, take_snapshot
 from cart.tss import build_library
 from conftest import compose
 
@@ -52,14 +51,14 @@ def test_rerolling_the_best_candidate_reproduces_its_cost_exactly():
     library = build_library(OmegaConf.to_object(cfg.tss))
     ep = Episode(cfg, library, episode_seeds(OmegaConf.to_object(cfg.data), 0, 0))
     ep.act(1.0, 0.0)
+    qpos = ep.data.qpos.copy()
     labels = ep.brancher.label(library)
+    np.testing.assert_array_equal(ep.data.qpos, qpos)  # the episode's own state is untouched
     best = int(np.argmin(labels.costs))
-    snap = take_snapshot(ep.model, ep.data, ep.task.controller)
-    cost, terms, fell = ep.brancher.rollout(library.sequences[best])
-    restore_snapshot(ep.model, ep.data, ep.task.controller, snap)
-    assert np.float32(cost) == labels.costs[best]
-    np.testing.assert_array_equal(np.float32(terms), labels.terms[best])
-    assert fell == labels.fell[best]
+    again = ep.brancher.rollout(library.sequences[best:best + 1])  # alone, not in the batch of K
+    assert again.costs[0] == labels.costs[best]
+    np.testing.assert_array_equal(again.terms[0], labels.terms[best])
+    assert again.fell[0] == labels.fell[best]
     ep.task.close()
 
 

@@ -16,12 +16,13 @@ from conftest import compose_walk
 
 def test_flat_speed_tracks_command(sim_factory):
     sim = sim_factory("terrain=flat")
-    h0 = sim.world.robot.h0
-    sim.step(BaseCommand(0.6, 0.0, 0.0, h0), ticks=100)  # settle into the gait
-    x0, t0 = sim.data.qpos[0], sim.data.time
-    sim.step(BaseCommand(0.6, 0.0, 0.0, h0), ticks=500)
-    speed = (sim.data.qpos[0] - x0) / (sim.data.time - t0)
-    assert speed == pytest.approx(0.6, rel=0.15)
+    cmd = BaseCommand(0.6, 0.0, 0.0, sim.world.robot.h0)
+    sim.step(cmd, ticks=100)  # settle into the gait
+    forward = []
+    for _ in range(500):
+        sim.step(cmd)
+        forward.append(meas.base_velocity_yaw_frame(sim.data, sim.layout)[0])  # along the heading
+    assert float(np.mean(forward)) == pytest.approx(0.6, rel=0.15)
 
 
 def test_same_seed_bit_identical_other_seed_differs(sim_factory):

@@ -150,7 +150,7 @@ class TrotConfig:
     """Model-based trot gait (see cart.sim.control.trot)."""
 
     _target_: str = "cart.sim.control.trot.TrotController"
-    period: float = 0.4
+    period: float = 0.34  # s per gait cycle
     swing_fraction: float = 0.5
     swing_height: float = 0.19  # foot lift as a fraction of leg length (l1 + l2)
     raibert_gain: float = 0.15
@@ -160,10 +160,12 @@ class TrotConfig:
     gravity_ff: bool = True
     velocity_ki: float = 1.0  # 1/s: integral gain of the base-velocity correction
     max_velocity_bias: float = 0.4  # m/s
+    velocity_error_clip: float = 0.1  # m/s: the integrated error is clipped to this
     height_damping: float = 1.5  # s/m: vertical force -weight * this * v_z
     tilt_kp: float = 1.8  # 1/rad: roll/pitch moment per (body weight x hip x-offset)
     tilt_kd: float = 0.29  # s/rad
     reach_down_speed: float = 0.5  # m/s a late swing foot keeps extending while unloaded
+    max_reach: float = 0.1  # m: how far below its planned height a late foot may reach
     contact_force: float = 1.0  # N on the foot's touch sensor that counts as contact
 
 

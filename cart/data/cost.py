@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from cart.config.schema import CostConfig
@@ -55,35 +54,27 @@ class RobotScales:
 
 
 class CostAccumulator:
-    """Sums the per-tick terms of one rollout."""
+    """Sums the per-tick terms of a batch of K rollouts."""
 
-    def __init__(self, cfg: CostConfig, layout: RobotLayout) -> None:
+    def __init__(self, cfg: CostConfig, layout: RobotLayout, k: int) -> None:
         self.cfg = cfg
         self.layout = layout
         scales = RobotScales.of(layout)
-        self._inv_v = 1.0 / scales.v_char
-        self._inv_tau2 = 1.0 / (12 * scales.tau_char ** 2)
+        self._scale = np.array([1.0 / scales.v_char, 1.0 / scales.v_char, 1.0 / (12 * scales.tau_char ** 2)])
         self.weights = np.array([cfg.w_dq, cfg.w_track, cfg.w_effort])
-        self.sums = np.zeros(3)
-        self.ticks = 0
+        self.sums = np.zeros((k, 3))
 
-    def reset(self) -> None:
-        self.sums[:] = 0.0
-        self.ticks = 0
-
-    def add_tick(self, data: mujoco.MjData, v_target: tuple[float, float]) -> None:
+    def add(self, sensordata: np.ndarray, actuator_force: np.ndarray, vel: np.ndarray, rot: np.ndarray,
+            v_target: np.ndarray, active: np.ndarray) -> None:
+        """One tick of stacked physics readings (rows of the K rollouts); inactive rows are skipped."""
         lay = self.layout
-        slip = float(meas.stance_slip_speed(data, lay).sum())
-        v = meas.base_velocity_yaw_frame(data, lay)
-        track = math.hypot(v_target[0] - v[0], v_target[1] - v[1])
-        sums = self.sums
-        sums[0] += slip * self._inv_v
-        sums[1] += track * self._inv_v
-        sums[2] += meas.torque_effort(data, lay) * self._inv_tau2
-        self.ticks += 1
+        slip = meas.stance_slip_speed_batch(sensordata, lay).sum(axis=1)
+        err = v_target - meas.yaw_frame_velocity_batch(vel, rot)
+        track = np.sqrt(err[:, 0] * err[:, 0] + err[:, 1] * err[:, 1])
+        effort = meas.torque_effort_batch(actuator_force, lay)
+        self.sums += np.where(active[:, None], np.stack([slip, track, effort], axis=1) * self._scale, 0.0)
 
-    def result(self, horizon_ticks: int, fell: bool) -> tuple[float, np.ndarray]:
-        """(J, terms[3]): terms are means over the whole horizon (a fall stops accumulation)."""
+    def result(self, horizon_ticks: int, fell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J [K], terms [K, 3]): means over the whole horizon (a fall stops accumulation)."""
         terms = self.sums / max(horizon_ticks, 1)
-        cost = float(self.weights @ terms) + (self.cfg.fall_penalty if fell else 0.0)
-        return cost, terms.copy()
+        return terms @ self.weights + np.where(fell, self.cfg.fall_penalty, 0.0), terms

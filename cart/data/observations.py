@@ -30,12 +30,23 @@ def reference_velocity(data: mujoco.MjData, layout: RobotLayout, speed: float, h
     Returns (vx, vy, yaw_rate): the reference speed along the desired heading, expressed
     in the robot's yaw frame, and a yaw rate proportional to the heading error.
     """
-    y = data.qpos[layout.free_qpos + 1]
-    r = data.xmat[layout.trunk_body]
-    yaw = math.atan2(r[3], r[0])
-    heading = math.atan(-lateral_gain * y)
-    err = math.remainder(heading - yaw, 2 * math.pi)
-    return speed * math.cos(err), speed * math.sin(err), heading_gain * err
+    rot = data.xmat[layout.trunk_body].reshape(1, 3, 3)
+    y = data.qpos[layout.free_qpos + 1:layout.free_qpos + 2]
+    v = reference_velocity_batch(y, rot, speed, heading_gain, lateral_gain)[0]
+    return float(v[0]), float(v[1]), float(v[2])
+
+
+def reference_velocity_batch(y: np.ndarray, rot: np.ndarray, speed: float, heading_gain: float,
+                             lateral_gain: float) -> np.ndarray:
+    """:func:`reference_velocity` for base y (N,) and trunk rotations (N, 3, 3): (N, 3).
+
+    The one-robot version calls this, so a branch rollout and the executed trajectory
+    compute commands with the same arithmetic.
+    """
+    yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
+    err = np.arctan(-lateral_gain * y) - yaw
+    err = (err + np.pi) % (2 * np.pi) - np.pi
+    return np.stack([speed * np.cos(err), speed * np.sin(err), heading_gain * err], axis=1)
 
 
 def high_level_command(data: mujoco.MjData, layout: RobotLayout, speed: float, heading_gain: float,

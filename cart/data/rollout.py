@@ -1,8 +1,10 @@
 """Branch rollouts: from one state, try every candidate sequence and measure its cost.
 
-The labeller snapshots physics and controller, rolls each candidate out for its whole
-horizon (seq_len decisions of 20 control ticks), records J, its terms and whether it
-fell, and restores; the main trajectory is left bit-identical.
+The labeller copies the live physics into K branch ``MjData``s and the controller state
+into a batch of K, then steps all candidates together for their whole horizon (seq_len
+decisions of 20 control ticks): one batched controller call per tick, K ``mj_step``
+calls. It records J, its terms and whether each candidate fell. The episode's own
+``MjData`` and controller state are never touched, so the main trajectory is unchanged.
 """
 
 from __future__ import annotations
@@ -15,11 +17,10 @@ import numpy as np
 
 from cart.config.schema import CostConfig, TaskConfig
 from cart.data.cost import CostAccumulator
-from cart.data.observations import high_level_command
+from cart.data.observations import reference_velocity_batch
 from cart.sim import measurements as meas
-from cart.sim.control.base import LowLevelController
+from cart.sim.control.trot import TrotController, TrotInputs
 from cart.sim.robot import RobotLayout
-from cart.sim.snapshot import restore_snapshot, take_snapshot
 from cart.sim.terrain.course import TerrainCourse
 from cart.tss import SequenceLibrary
 
@@ -32,52 +33,59 @@ class Labels:
 
 
 class Brancher:
-    """Rolls candidates out on the live ``MjData`` of an episode and puts it back."""
+    """Rolls candidate sequences out from the current state of an episode."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout,
-                 controller: LowLevelController, course: TerrainCourse, task: TaskConfig, h0: float,
+                 controller: TrotController, course: TerrainCourse, task: TaskConfig, h0: float,
                  cost: CostConfig, substeps: int, ticks_per_decision: int) -> None:
         self.model, self.data, self.layout = model, data, layout
         self.controller, self.course, self.task, self.h0 = controller, course, task, h0
-        self.cost = CostAccumulator(cost, layout)
+        self.cost_cfg = cost
         self.commanded = cost.tracking == "commanded"
         self.substeps, self.ticks_per_decision = substeps, ticks_per_decision
         self._min_height = task.fall_height_fraction * h0
         self._tilt_cos = math.cos(math.radians(task.fall_tilt_deg))
+        self._pool: list[mujoco.MjData] = []
         self.physics_steps = 0  # counted for throughput benchmarks
 
-    def rollout(self, sequence: np.ndarray) -> tuple[float, np.ndarray, bool]:
-        """Run ``sequence`` [seq_len, 2] from the current state: (J, terms, fell)."""
-        m, d, lay, q = self.model, self.data, self.layout, self.layout.free_qpos
-        acc, t = self.cost, self.task
-        acc.reset()
-        horizon = len(sequence) * self.ticks_per_decision
-        fell = False
-        for alpha, dh in sequence:
-            alpha, dh = float(alpha), float(dh)
+    def _branches(self, k: int) -> list[mujoco.MjData]:
+        while len(self._pool) < k:
+            self._pool.append(mujoco.MjData(self.model))
+        for d in self._pool[:k]:
+            mujoco.mj_copyData(d, self.model, self.data)
+        return self._pool[:k]
+
+    def rollout(self, sequences: np.ndarray) -> Labels:
+        """Run every sequence of ``sequences`` [K, seq_len, 2] from the current state."""
+        m, lay, t, q = self.model, self.layout, self.task, self.layout.free_qpos
+        k, seq_len = sequences.shape[:2]
+        datas = self._branches(k)
+        state = self.controller.get_state().repeat(k)
+        acc = CostAccumulator(self.cost_cfg, lay, k)
+        alive = np.ones(k, dtype=bool)
+        inputs = TrotInputs.gather(datas, lay)
+        for j in range(seq_len):
+            alpha, dh = sequences[:, j, 0].astype(np.float64), sequences[:, j, 1].astype(np.float64)
             for _ in range(self.ticks_per_decision):
-                command, v_ref = high_level_command(d, lay, t.speed, t.heading_gain, t.lateral_gain, self.h0,
-                                                    alpha, dh)
-                self.controller.compute(d, command)
-                mujoco.mj_step(m, d, self.substeps)
-                self.physics_steps += self.substeps
-                target = (command.vx, command.vy) if self.commanded else v_ref
-                acc.add_tick(d, target)
-                ground = self.course.height_at_point(d.qpos[q], d.qpos[q + 1])
-                if meas.fell(d, lay, ground, self._min_height, self._tilt_cos):
-                    fell = True
+                y = np.array([d.qpos[q + 1] for d in datas])
+                v_ref = reference_velocity_batch(y, inputs.rot, t.speed, t.heading_gain, t.lateral_gain)
+                commands = np.stack([alpha * v_ref[:, 0], alpha * v_ref[:, 1], v_ref[:, 2], self.h0 + dh], axis=1)
+                self.controller.compute_batch(state, datas, commands, inputs)
+                for i in np.flatnonzero(alive):
+                    mujoco.mj_step(m, datas[i], self.substeps)
+                self.physics_steps += self.substeps * int(alive.sum())
+                inputs = TrotInputs.gather(datas, lay)
+                target = commands[:, :2] if self.commanded else v_ref[:, :2]
+                acc.add(np.stack([d.sensordata for d in datas]), np.stack([d.actuator_force for d in datas]),
+                        inputs.vel, inputs.rot, target, alive)
+                xy = np.array([d.qpos[q:q + 3] for d in datas])
+                height = xy[:, 2] - self.course.height_at(xy[:, 0], xy[:, 1])
+                alive &= ~meas.fell_batch(datas, lay, inputs.rot, height, self._min_height, self._tilt_cos)
+                if not alive.any():
                     break
-            if fell:
-                break
-        cost, terms = acc.result(horizon, fell)
-        return cost, terms, fell
+        fell = ~alive
+        costs, terms = acc.result(seq_len * self.ticks_per_decision, fell)
+        return Labels(costs.astype(np.float32), terms.astype(np.float32), fell)
 
     def label(self, library: SequenceLibrary) -> Labels:
-        snap = take_snapshot(self.model, self.data, self.controller)
-        k = library.size
-        costs, terms, fell = np.zeros(k, np.float32), np.zeros((k, 3), np.float32), np.zeros(k, bool)
-        for i, seq in enumerate(library.sequences):
-            restore_snapshot(self.model, self.data, self.controller, snap)
-            costs[i], terms[i], fell[i] = self.rollout(seq)
-        restore_snapshot(self.model, self.data, self.controller, snap)
-        return Labels(costs, terms, fell)
+        return self.rollout(library.sequences)

@@ -5,7 +5,9 @@ defaults:
   - _self_
 
 _target_: cart.sim.control.trot.TrotController
-period: 0.4
+# 0.34 s: at 0.4 s ANYmal fell on difficulty-0.3 boxes in 5 of 10 seeds, at 0.34 s in 0 of 10
+# (see the issue-2 note). Per-robot values live in conf/controller_tuning/.
+period: 0.34
 swing_fraction: 0.5
 swing_height: 0.19  # fraction of leg length: 0.12 m on ANYmal, 0.08 m on Go2
 raibert_gain: 0.15

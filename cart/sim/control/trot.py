@@ -8,14 +8,18 @@ The planned targets are then expressed in the tilted trunk frame for the IK: hol
 them fixed in the trunk frame instead let a tilt slide the feet sideways under the body,
 and the trot tipped over (measured here; see the issue-2 note). Joint targets carry the
 weight-bearing torque, ``ctrl = q_des + tau_ff / kp`` for position servos, where
-``tau_ff`` also damps vertical bounce and roll/pitch. Everything is vectorised over the
-four legs: this runs inside every rollout.
+``tau_ff`` also damps vertical bounce and roll/pitch.
+
+The gait runs on a batch of robots at once (arrays (N, 4, ...)): the protocol methods
+drive one robot (N = 1), and :meth:`TrotController.compute_batch` drives the K branch
+rollouts of a labelling step together, so Python overhead is paid once per tick, not K
+times. Both are the same code.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, fields
 
 import mujoco
 import numpy as np
@@ -37,22 +41,52 @@ def _smoothstep(x: np.ndarray) -> np.ndarray:
 
 @dataclass
 class TrotState:
-    """Everything the gait remembers between ticks; copied for snapshots."""
+    """Everything the gait remembers between ticks, for a batch of N robots."""
 
-    tick: int = 0
-    targets: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))  # foot targets, base-yaw frame
-    liftoff: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))
-    touchdown: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))  # world points for the plane
-    reach: np.ndarray = field(default_factory=lambda: np.zeros(4))  # extra reach of late feet
-    landed: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
-    swing: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
-    slope: np.ndarray = field(default_factory=lambda: np.zeros(2))  # world dz/dx, dz/dy
-    v_bias: np.ndarray = field(default_factory=lambda: np.zeros(2))  # integral velocity correction
+    tick: np.ndarray  # (N,) int
+    targets: np.ndarray  # (N, 4, 3) foot targets, gravity-aligned yaw frame
+    liftoff: np.ndarray  # (N, 4, 3)
+    touchdown: np.ndarray  # (N, 4, 3) world points for the ground plane
+    reach: np.ndarray  # (N, 4) extra reach of late feet
+    landed: np.ndarray  # (N, 4) bool
+    swing: np.ndarray  # (N, 4) bool
+    slope: np.ndarray  # (N, 2) world dz/dx, dz/dy
+    v_bias: np.ndarray  # (N, 2) integral velocity correction
 
     def copy(self) -> TrotState:
-        return TrotState(self.tick, self.targets.copy(), self.liftoff.copy(), self.touchdown.copy(),
-                         self.reach.copy(), self.landed.copy(), self.swing.copy(), self.slope.copy(),
-                         self.v_bias.copy())
+        return TrotState(*(getattr(self, f.name).copy() for f in fields(self)))
+
+    def repeat(self, n: int) -> TrotState:
+        """n copies of a one-robot state, as a batch."""
+        return TrotState(*(np.repeat(getattr(self, f.name), n, axis=0) for f in fields(self)))
+
+    def select(self, rows: np.ndarray) -> TrotState:
+        return TrotState(*(getattr(self, f.name)[rows] for f in fields(self)))
+
+    def assign(self, rows: np.ndarray, other: TrotState) -> None:
+        for f in fields(self):
+            getattr(self, f.name)[rows] = getattr(other, f.name)
+
+
+@dataclass(frozen=True)
+class TrotInputs:
+    """What one tick reads from each robot's physics, stacked over the batch."""
+
+    rot: np.ndarray  # (N, 3, 3) trunk orientation
+    vel: np.ndarray  # (N, 3) base linear velocity, world
+    w_local: np.ndarray  # (N, 3) base angular velocity, trunk frame
+    q: np.ndarray  # (N, 4, 3) leg joint angles
+    touch: np.ndarray  # (N, 4) foot touch force
+    feet: np.ndarray  # (N, 4, 3) foot site positions, world
+
+    @classmethod
+    def gather(cls, datas: list[mujoco.MjData], layout: RobotLayout) -> TrotInputs:
+        b, f, jq = layout.trunk_body, layout.free_dof, layout.joint_qpos
+        return cls(np.stack([d.xmat[b] for d in datas]).reshape(-1, 3, 3),
+                   np.stack([d.qvel[f:f + 3] for d in datas]), np.stack([d.qvel[f + 3:f + 6] for d in datas]),
+                   np.stack([d.qpos[jq] for d in datas]).reshape(-1, 4, 3),
+                   np.stack([d.sensordata[layout.touch_adr] for d in datas]),
+                   np.stack([d.site_xpos[layout.foot_sites] for d in datas]))
 
 
 class TrotController:
@@ -70,8 +104,7 @@ class TrotController:
         # centre of mass (see there).
         self._under_hips = self.kin.hip.copy()
         self._under_hips[:, 1] += self.kin.lateral
-        self.nominal = self._under_hips.copy()
-        self._step_lo, self._step_hi = self.nominal - self.cfg.max_step, self.nominal + self.cfg.max_step
+        self._set_nominal(self._under_hips.copy())
         self.weight = layout.mass * _GRAVITY
         self.max_grad = math.tan(math.radians(self.cfg.max_slope_deg))
         self.stance_time = self.cfg.period * (1 - self.cfg.swing_fraction)
@@ -79,7 +112,18 @@ class TrotController:
         self.swing_height = self.cfg.swing_height * float(np.mean(self.kin.l1 + self.kin.l2))
         self.tilt_scale = self.weight * float(np.mean(np.abs(self.kin.hip[:, 0])))
         self.foot_offset_y = 0.0  # injected lateral stance-foot offset dq (paper Fig. 3)
-        self.state = TrotState()
+        self.state = self._initial_state(np.zeros((4, 3)))
+
+    def _set_nominal(self, nominal: np.ndarray) -> None:
+        self.nominal = nominal
+        self._step_lo, self._step_hi = nominal - self.cfg.max_step, nominal + self.cfg.max_step
+
+    def _initial_state(self, feet_world: np.ndarray) -> TrotState:
+        targets = self.nominal.copy()
+        targets[:, 2] = -(self.robot.h0 - self.kin.foot_radius)
+        return TrotState(np.zeros(1, dtype=np.int64), targets[None].copy(), targets[None].copy(),
+                         feet_world[None].copy(), np.zeros((1, 4)), np.ones((1, 4), dtype=bool),
+                         np.zeros((1, 4), dtype=bool), np.zeros((1, 2)), np.zeros((1, 2)))
 
     # -- protocol ---------------------------------------------------------------------
     def standing_pose(self, height: float) -> np.ndarray:
@@ -95,16 +139,10 @@ class TrotController:
         lay = self.layout
         rot = data.xmat[lay.trunk_body].reshape(3, 3)
         com = rot.T @ (data.subtree_com[lay.trunk_body] - data.xpos[lay.trunk_body])
-        self.nominal = self._under_hips.copy()
-        self.nominal[:, :2] += com[:2]
-        self._step_lo, self._step_hi = self.nominal - self.cfg.max_step, self.nominal + self.cfg.max_step
-        st = TrotState()
-        st.targets = self.nominal.copy()
-        st.targets[:, 2] = -(self.robot.h0 - self.kin.foot_radius)
-        st.liftoff = st.targets.copy()
-        st.touchdown = data.site_xpos[self.layout.foot_sites].copy()
-        st.landed[:] = True
-        self.state = st
+        nominal = self._under_hips.copy()
+        nominal[:, :2] += com[:2]
+        self._set_nominal(nominal)
+        self.state = self._initial_state(data.site_xpos[lay.foot_sites])
 
     def get_state(self) -> TrotState:
         return self.state.copy()
@@ -113,45 +151,69 @@ class TrotController:
         self.state = state.copy()
 
     def compute(self, data: mujoco.MjData, command: BaseCommand) -> np.ndarray:
-        cfg, st, lay, kin = self.cfg, self.state, self.layout, self.kin
-        dt = self.control_dt
-        rot = data.xmat[lay.trunk_body].reshape(3, 3)
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        roll = math.atan2(rot[2, 1], rot[2, 2])
-        pitch = -math.asin(max(-1.0, min(1.0, rot[2, 0])))
-        vel = data.qvel[lay.free_dof:lay.free_dof + 3]
-        vhx, vhy = cy * vel[0] + sy * vel[1], -sy * vel[0] + cy * vel[1]
-        contact = data.sensordata[lay.touch_adr] > cfg.contact_force
+        commands = np.array([[command.vx, command.vy, command.yaw_rate, command.body_height]])
+        ctrl = self.step(self.state, TrotInputs.gather([data], self.layout), commands)[0]
+        data.ctrl[self.layout.actuators] = ctrl
+        return ctrl
 
-        phase = (st.tick * dt / cfg.period + _PHASE_OFFSET) % 1.0
+    def compute_batch(self, state: TrotState, datas: list[mujoco.MjData], commands: np.ndarray,
+                      inputs: TrotInputs | None = None) -> None:
+        """One tick for a batch: ``state`` (N robots) advances, each data gets its controls."""
+        inputs = TrotInputs.gather(datas, self.layout) if inputs is None else inputs
+        ctrl = self.step(state, inputs, commands)
+        actuators = self.layout.actuators
+        for d, c in zip(datas, ctrl, strict=True):
+            d.ctrl[actuators] = c
+
+    # -- the gait, batched ----------------------------------------------------------------
+    def step(self, st: TrotState, inp: TrotInputs, commands: np.ndarray) -> np.ndarray:
+        """Advance ``st`` by one tick and return joint position targets (N, 12).
+
+        ``commands`` is (N, 4): vx, vy, yaw rate in the yaw frame, body height.
+        """
+        cfg, kin, dt = self.cfg, self.kin, self.control_dt
+        rot = inp.rot
+        yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
+        cy, sy = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        roll = np.arctan2(rot[:, 2, 1], rot[:, 2, 2])[:, None]
+        pitch = -np.arcsin(np.minimum(np.maximum(rot[:, 2, 0], -1.0), 1.0))[:, None]
+        vel = inp.vel
+        vhx = cy[:, 0] * vel[:, 0] + sy[:, 0] * vel[:, 1]
+        vhy = -sy[:, 0] * vel[:, 0] + cy[:, 0] * vel[:, 1]
+        contact = inp.touch > cfg.contact_force
+
+        phase = (st.tick[:, None] * (dt / cfg.period) + _PHASE_OFFSET) % 1.0
         swing = phase < cfg.swing_fraction
         s_swing = phase / cfg.swing_fraction
-        s_stance = (phase - cfg.swing_fraction) / (1.0 - cfg.swing_fraction)
         lifting = swing & ~st.swing
         landing = ~swing & st.swing
         st.liftoff[lifting] = st.targets[lifting]
         st.reach[landing] = 0.0
         st.landed[landing] = False
         st.swing = swing
+        stance = ~swing
 
         # Stance feet move against the commanded base twist, plus an integral correction:
         # servo compliance couples vertical load into fore-aft foot motion (its sign set by
         # the knee direction), and slopes pull, so a pure kinematic gait drifts.
-        vx_cmd, vy_cmd, wz = command.vx, command.vy, command.yaw_rate
-        bias, cap, gain = st.v_bias, cfg.max_velocity_bias, cfg.velocity_ki * dt
-        bias[0] = max(-cap, min(cap, bias[0] + gain * (vx_cmd - vhx)))
-        bias[1] = max(-cap, min(cap, bias[1] + gain * (vy_cmd - vhy)))
-        vx, vy = vx_cmd + bias[0], vy_cmd + bias[1]
-        tx, ty = st.targets[:, 0], st.targets[:, 1]
-        stance = ~swing
-        tx[stance] -= (vx - wz * ty[stance]) * dt
-        ty[stance] -= (vy + wz * tx[stance]) * dt
+        cap = cfg.max_velocity_bias
+        # The error is clipped before integrating: a steady drift still winds the bias up,
+        # but the large transient errors of a stumble on a box do not.
+        error = np.stack([commands[:, 0] - vhx, commands[:, 1] - vhy], axis=1)
+        error = np.minimum(np.maximum(error, -cfg.velocity_error_clip), cfg.velocity_error_clip)
+        st.v_bias[:] = np.minimum(np.maximum(st.v_bias + cfg.velocity_ki * dt * error, -cap), cap)
+        vx = (commands[:, 0] + st.v_bias[:, 0])[:, None]
+        vy = (commands[:, 1] + st.v_bias[:, 1])[:, None]
+        wz = commands[:, 2][:, None]
+        tx, ty = st.targets[..., 0], st.targets[..., 1]
+        tx -= np.where(stance, (vx - wz * ty) * dt, 0.0)
+        ty -= np.where(stance, (vy + wz * tx) * dt, 0.0)
 
         # Swing feet head for a Raibert foothold, recomputed every tick.
         half = 0.5 * self.stance_time
-        hold_x = self.nominal[:, 0] + (vx - wz * self.nominal[:, 1]) * half + cfg.raibert_gain * (vhx - vx_cmd)
-        hold_y = self.nominal[:, 1] + (vy + wz * self.nominal[:, 0]) * half + cfg.raibert_gain * (vhy - vy_cmd)
+        nx, ny = self.nominal[:, 0], self.nominal[:, 1]
+        hold_x = nx + (vx - wz * ny) * half + cfg.raibert_gain * (vhx - commands[:, 0])[:, None]
+        hold_y = ny + (vy + wz * nx) * half + cfg.raibert_gain * (vhy - commands[:, 1])[:, None]
         hold_x = np.minimum(np.maximum(hold_x, self._step_lo[:, 0]), self._step_hi[:, 0])
         hold_y = np.minimum(np.maximum(hold_y, self._step_lo[:, 1]), self._step_hi[:, 1])
         # Feet travel forward only while high (20-80 % of swing) so they do not trip on bumps.
@@ -160,78 +222,75 @@ class TrotController:
         # than being driven on into the bump.
         early = swing & contact & (s_swing > 0.6)
         moving = swing & ~early
-        tx[moving] = (st.liftoff[:, 0] + (hold_x - st.liftoff[:, 0]) * blend)[moving]
-        ty[moving] = (st.liftoff[:, 1] + (hold_y - st.liftoff[:, 1]) * blend)[moving]
+        lift_x, lift_y = st.liftoff[..., 0], st.liftoff[..., 1]
+        tx[:] = np.where(moving, lift_x + (hold_x - lift_x) * blend, tx)
+        ty[:] = np.where(moving, lift_y + (hold_y - lift_y) * blend, ty)
 
         # Touchdowns refresh the ground plane; late feet keep reaching down.
         new_contact = stance & contact & ~st.landed
         if new_contact.any():
-            st.touchdown[new_contact] = data.site_xpos[lay.foot_sites[new_contact]]
+            st.touchdown[new_contact] = inp.feet[new_contact]
             st.landed |= new_contact
-            self._fit_plane()
-        late = stance & ~st.landed
-        st.reach[late] = np.minimum(st.reach[late] + cfg.reach_down_speed * dt, 0.1)
+            rows = new_contact.any(axis=1)
+            st.slope[rows] = self._fit_planes(st.touchdown[rows])
+        reached = np.minimum(st.reach + cfg.reach_down_speed * dt, cfg.max_reach)
+        st.reach[:] = np.where(stance & ~st.landed, reached, st.reach)
 
-        gx = cy * st.slope[0] + sy * st.slope[1]
-        gy = -sy * st.slope[0] + cy * st.slope[1]
-        ground = gx * tx + gy * ty - (command.body_height - kin.foot_radius)
+        gx = cy * st.slope[:, :1] + sy * st.slope[:, 1:]
+        gy = -sy * st.slope[:, :1] + cy * st.slope[:, 1:]
+        ground = gx * tx + gy * ty - (commands[:, 3:4] - kin.foot_radius)
         # Up in the first 30 % of swing, down in the last 30 %, zero vertical speed at
         # lift-off and touchdown: no stomping.
         lift = np.where(swing, self.swing_height * _smoothstep(np.minimum(s_swing, 1.0 - s_swing) / 0.3), -st.reach)
         level = cfg.level_gain * (-pitch * kin.hip[:, 0] + roll * kin.hip[:, 1])
-        z_prev = st.targets[:, 2].copy()
-        st.targets[:, 2] = ground + lift + level
-        st.targets[early, 2] = np.maximum(st.targets[early, 2], z_prev[early])
+        z_new = ground + lift + level
+        st.targets[..., 2] = np.where(early, np.maximum(z_new, st.targets[..., 2]), z_new)
 
         feet = st.targets.copy()
         if self.foot_offset_y:
-            feet[stance, 1] += self.foot_offset_y * np.sin(2.0 * np.pi * s_stance[stance])
+            s_stance = (phase - cfg.swing_fraction) / (1.0 - cfg.swing_fraction)
+            feet[..., 1] += np.where(stance, self.foot_offset_y * np.sin(2.0 * np.pi * s_stance), 0.0)
         # Targets live in the gravity-aligned yaw frame; express them in the tilted trunk
         # frame (p_trunk = R^T R_yaw p), so a tilt does not drag the feet sideways.
-        feet = feet @ (np.array([[cy, sy, 0.0], [-sy, cy, 0.0], [0.0, 0.0, 1.0]]) @ rot)
+        yaw_t = np.zeros((len(rot), 3, 3))  # R_yaw^T
+        yaw_t[:, 0, 0] = yaw_t[:, 1, 1] = cy[:, 0]
+        yaw_t[:, 0, 1], yaw_t[:, 1, 0], yaw_t[:, 2, 2] = sy[:, 0], -sy[:, 0], 1.0
+        feet = feet @ (yaw_t @ rot)
         q_des = inverse_kinematics(kin, feet)
-        ctrl = q_des
         if cfg.gravity_ff:
             # No velocity feed-forward: differentiating targets that move with the measured
             # tilt injects noise through kv and destabilised the gait.
-            tau = jacobian_transpose_times(kin, data.qpos[lay.joint_qpos].reshape(4, 3),
-                                           self._support_forces(data, stance, feet, rot, roll, pitch))
-            ctrl = q_des - tau / self.kp
-        ctrl = ctrl.ravel()
-        data.ctrl[lay.actuators] = ctrl
+            tau = jacobian_transpose_times(kin, inp.q, self._support_forces(inp, stance, feet, roll, pitch))
+            q_des -= tau / self.kp
         st.tick += 1
-        return ctrl
+        return q_des.reshape(-1, 12)
 
-    def _support_forces(self, data: mujoco.MjData, stance: np.ndarray, feet: np.ndarray, rot: np.ndarray,
-                        roll: float, pitch: float) -> np.ndarray:
-        """Ground reactions (4, 3), trunk frame, that stance feet should carry.
+    def _support_forces(self, inp: TrotInputs, stance: np.ndarray, feet: np.ndarray, roll: np.ndarray,
+                        pitch: np.ndarray) -> np.ndarray:
+        """Ground reactions (N, 4, 3), trunk frame, that stance feet should carry.
 
         The body's weight, shared by the stance feet, plus damping of vertical motion and
         a roll/pitch moment (a small virtual-model balance term): a trot on position servos
         alone bounces near its vertical resonance and tips over sideways.
         """
         cfg = self.cfg
-        n = int(stance.sum())
-        if n == 0:
-            return np.zeros((4, 3))
-        lay = self.layout
-        vz = data.qvel[lay.free_dof + 2]
-        w_local = data.qvel[lay.free_dof + 3:lay.free_dof + 6]
-        fz = np.full(4, self.weight * (1.0 - cfg.height_damping * vz) / n)
-        tau_x = -self.tilt_scale * (cfg.tilt_kp * roll + cfg.tilt_kd * w_local[0])
-        tau_y = -self.tilt_scale * (cfg.tilt_kp * pitch + cfg.tilt_kd * w_local[1])
-        x, y = feet[:, 0], feet[:, 1]
-        sx, sy = float((x[stance] ** 2).sum()), float((y[stance] ** 2).sum())
-        fz += tau_x * y / max(sy, 1e-3) - tau_y * x / max(sx, 1e-3)
+        n = np.maximum(stance.sum(axis=1, keepdims=True), 1)
+        vz = inp.vel[:, 2:3]
+        fz = self.weight * (1.0 - cfg.height_damping * vz) / n
+        tau_x = -self.tilt_scale * (cfg.tilt_kp * roll + cfg.tilt_kd * inp.w_local[:, 0:1])
+        tau_y = -self.tilt_scale * (cfg.tilt_kp * pitch + cfg.tilt_kd * inp.w_local[:, 1:2])
+        x, y = feet[..., 0], feet[..., 1]
+        sx = np.maximum(np.where(stance, x * x, 0.0).sum(axis=1, keepdims=True), 1e-3)
+        sy = np.maximum(np.where(stance, y * y, 0.0).sum(axis=1, keepdims=True), 1e-3)
+        fz = fz + tau_x * y / sy - tau_y * x / sx
         fz = np.where(stance, np.maximum(fz, 0.0), 0.0)
-        return fz[:, None] * rot[2][None, :]
+        return fz[..., None] * inp.rot[:, None, 2, :]
 
-    def _fit_plane(self) -> None:
-        pts = self.state.touchdown
-        a = np.column_stack([pts[:, 0], pts[:, 1], np.ones(4)])
-        coef, *_ = np.linalg.lstsq(a, pts[:, 2], rcond=None)
-        grad = coef[:2]
-        norm = float(np.hypot(grad[0], grad[1]))
-        if norm > self.max_grad:
-            grad = grad * (self.max_grad / norm)
-        self.state.slope = grad
+    def _fit_planes(self, points: np.ndarray) -> np.ndarray:
+        """Gradients (M, 2) of least-squares planes z = a x + b y + c through (M, 4, 3) points."""
+        a = np.concatenate([points[..., :2], np.ones(points.shape[:-1] + (1,))], axis=-1)
+        ata = np.swapaxes(a, -1, -2) @ a + 1e-9 * np.eye(3)  # a tiny ridge for collinear feet
+        atb = np.swapaxes(a, -1, -2) @ points[..., 2:3]
+        grad = np.linalg.solve(ata, atb)[..., :2, 0]
+        norm = np.hypot(grad[:, 0], grad[:, 1])[:, None]
+        return grad * np.minimum(1.0, self.max_grad / np.maximum(norm, 1e-12))
