@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: train test test-all lint bench clean
+.PHONY: train data test test-all lint bench clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -17,6 +17,10 @@ $(VENV)/.installed: pyproject.toml
 train: $(VENV)/.installed
 	$(PY) -m cart.sim.walk $(ARGS)
 
+# The default labelled-rollout dataset (python -m cart.generate; see README "Labelled rollouts").
+data: $(VENV)/.installed
+	$(PY) -m cart.generate $(ARGS)
+
 test: $(VENV)/.installed
 	$(PY) -m pytest -q -m "not slow" $(ARGS)
 
@@ -28,6 +32,7 @@ lint: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/sim_throughput.py
+	$(PY) benchmarks/labelling_throughput.py
 
 clean:
 	rm -rf $(VENV) outputs multirun

@@ -230,7 +230,7 @@ class DataConfig:
     workers: int = 2  # parallel processes on this machine
     seed: int = 0
     difficulty_range: list[float] = field(default_factory=lambda: [0.0, 0.6])  # train on the easier half
-    max_decisions: int = 40  # per episode (16 s at 0.4 s)
+    max_decisions: int = 20  # per episode (8 s at 0.4 s)
     warmup_decisions: int = 1  # nominal decisions before the first sample (fills S_p)
     p_best: float = 0.5  # behaviour: execute the best-labelled candidate with this probability, else a random one
     job: int = 0  # multirun sharding: this job writes shards with index % num_jobs == job

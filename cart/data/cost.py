@@ -9,7 +9,7 @@ with v_char = sqrt(g L) (the Froude speed of leg length L) and tau_char = (m g /
 any robot and the weights compare. Each term is averaged over the candidate's horizon;
 J = w . terms, plus ``fall_penalty`` if the candidate fell (its rollout stops there).
 ``v_target`` is v_ref ("reference", default) or alpha * v_ref ("commanded", the paper's
-literal text; it makes the slowest command the cheapest almost everywhere).
+literal text); conf/cost/default.yaml says why the default was measured to be "reference".
 """
 
 from __future__ import annotations

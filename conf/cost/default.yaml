@@ -1,12 +1,14 @@
 # Rollout cost J = w_dq l_dq + w_track l_track + w_effort l_effort (paper eqs. 3-6), each
 # term normalised per robot (cart.data.cost).
 #
-# tracking: the paper tracks against the commanded velocity alpha * v_ref. Measured here,
-# that reading makes the slowest alpha the cheapest candidate at almost every decision
-# (slow walking slips less and needs less torque, and tracks its own slow command well),
-# so a learned selector would always crawl. Tracking against v_ref charges for not
-# making progress and the best alpha then changes with terrain; it is the default.
-# See the issue-3 note for the measurement (benchmarks/cost_readings.py).
+# tracking: "commanded" is the paper's literal eq. 5 (||alpha v_ref - v||); "reference"
+# tracks the task's v_ref (||v_ref - v||). Measured with benchmarks/cost_readings.py
+# (ANYmal, 2 episodes x 12 decisions per terrain, d in [0, 0.6]): neither reading makes
+# the slowest alpha the cheapest everywhere (commanded: 0-12 % of decisions, reference:
+# 0-8 %), but under "commanded" the cheapest alpha scatters over 0.8-1.2 even on flat
+# ground, where nothing calls for a change, while "reference" keeps alpha = 1 on flat
+# and snow_grass in 92-100 % of decisions and moves off it on rough, boxes and slopes.
+# The labels then say something about the terrain, so "reference" is the default.
 defaults:
   - schema
   - _self_

@@ -9,5 +9,5 @@ shard_size: 32
 workers: 2
 seed: 0
 difficulty_range: [0.0, 0.6]
-max_decisions: 40
+max_decisions: 20  # 8 s episodes: more courses per dataset
 p_best: 0.5
