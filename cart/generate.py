@@ -13,11 +13,12 @@ import hydra
 from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
+from cart.config.paths import CONF_DIR
 from cart.data.generation import generate
 from cart.errors import report_errors
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="generate")
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="generate")
 @report_errors
 def main(cfg: DictConfig) -> None:
     print(json.dumps(generate(cfg)), flush=True)

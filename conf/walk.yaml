@@ -1,22 +1,14 @@
 # python -m cart.sim.walk: walk with a fixed (alpha, dh) command and print metrics.
 defaults:
   - _self_
-  - robot: anymal
-  - terrain: rough
-  - surfaces: default
-  - controller: trot
-  - optional controller_tuning: ${robot}  # per-robot gait overrides, e.g. spot
-  - task: traverse
-  - physics: default
+  - world
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
 
-difficulty: 0.3  # terrain difficulty in [0, 1]
 duration: 20.0  # seconds of walking (the episode also ends at the goal or on a fall)
 speed: 0.6  # reference speed v_ref (m/s)
 alpha: 1.0  # velocity scale: v_cmd = alpha * v_ref
 dh: 0.0  # body-height offset: h_cmd = h0 + dh
-seed: 0  # terrain seed
 video: false  # write walk.mp4 from a follow camera into the run directory
 
 hydra:

@@ -181,7 +181,9 @@ def generate(cfg: DictConfig, progress: bool = True) -> dict:
     prepare_dir(directory, spec, digest, "data.dir" if cfg.data.dir else "data.root")
     num_shards = -(-data.num_samples // data.shard_size)
     mine = [i for i in range(num_shards) if i % data.num_jobs == data.job]
-    checksums = _run_shards(cfg, mine, directory, data, progress)
+    done = [i for i in mine if shard_is_complete(shard_path(directory, i), data.shard_size)]
+    checksums = {i: sha256_file(shard_path(directory, i)) for i in done}  # reused, not regenerated
+    checksums.update(_run_shards(cfg, [i for i in mine if i not in checksums], directory, data, progress))
     # With several jobs, whichever finds every shard present writes the manifest.
     for i in range(num_shards):
         if i not in checksums and shard_is_complete(shard_path(directory, i), data.shard_size):
@@ -195,9 +197,11 @@ def generate(cfg: DictConfig, progress: bool = True) -> dict:
 
 def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataConfig,
                 progress: bool) -> dict[int, str]:
-    total = len(shards) * data.shard_size
-    bar = tqdm(total=total, unit="sample", desc="labelling", disable=not progress, smoothing=0.1)
     checksums: dict[int, str] = {}
+    if not shards:
+        return checksums
+    bar = tqdm(total=len(shards) * data.shard_size, unit="sample", desc="labelling", disable=not progress,
+               smoothing=0.1)
     ctx = mp.get_context("spawn")
     queue = ctx.Queue() if data.workers > 1 else None
     if queue is None:

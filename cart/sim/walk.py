@@ -15,6 +15,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
+from cart.config.paths import CONF_DIR
 from cart.config.validate import check_range, validate_world
 from cart.data.task import TraversalTask
 from cart.errors import report_errors
@@ -48,7 +49,7 @@ def walk(cfg: DictConfig, out_dir: Path | None = None) -> dict:
     return metrics
 
 
-@hydra.main(version_base="1.3", config_path="../../conf", config_name="walk")
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="walk")
 @report_errors
 def main(cfg: DictConfig) -> None:
     out_dir = Path(HydraConfig.get().runtime.output_dir)

@@ -1,0 +1,128 @@
+"""CARTModule: context S_hat = [c_t; z_p] from the encoders present, TSS scores for all K.
+
+Encoders arrive built (any may be None: the ablations switch them off); fusion,
+sequence encoder and scorer arrive as partials and get their widths here, from what is
+present, never from a hand-kept constant.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable
+
+import lightning as L
+import torch
+from torch import nn
+
+from cart.modules.encoder_base import Encoder
+from cart.modules.losses import rollout_loss
+from cart.modules.ranking import selection_metrics
+
+
+class CARTModule(L.LightningModule):
+    def __init__(self, sequences: torch.Tensor, nominal_index: int, visual: Encoder | None = None,
+                 mesh: Encoder | None = None, proprio: Encoder | None = None,
+                 fusion: Callable[..., nn.Module] | None = None,
+                 sequence_encoder: Callable[..., nn.Module] | None = None,
+                 scorer: Callable[..., nn.Module] | None = None,
+                 optimizer: Callable[..., torch.optim.Optimizer] | None = None,
+                 loss: dict | None = None, ext_dropout: float = 0.2, seed: int = 0,
+                 class_names: dict[str, list[str]] | None = None) -> None:
+        super().__init__()
+        self.visual, self.mesh, self.proprio = visual, mesh, proprio
+        extero = [e for e in (visual, mesh) if e is not None]
+        if not extero and proprio is None:
+            raise ValueError("model: every encoder is switched off; keep at least one of visual, mesh, proprio")
+        self.fusion = fusion(in_dims=[e.out_dim for e in extero]) if extero and fusion is not None else None
+        self.context_dim = (self.fusion.out_dim if self.fusion is not None else 0) + \
+            (proprio.out_dim if proprio is not None else 0)
+        self.register_buffer("sequences", torch.as_tensor(sequences, dtype=torch.float32))
+        self.nominal_index = int(nominal_index)
+        self.sequence_encoder = sequence_encoder(seq_len=self.sequences.shape[1])
+        self.scorer = scorer(context_dim=self.context_dim, sequence_dim=self.sequence_encoder.out_dim)
+        self.optimizer_factory = optimizer
+        self.loss_cfg = {"kind": "listwise", "temperature": 0.5, "margin": 0.1, **(loss or {})}
+        self.ext_dropout = float(ext_dropout)
+        self._generator = torch.Generator().manual_seed(int(seed))
+        self.class_names = class_names or {}
+        self._val: dict[str, list[torch.Tensor]] = defaultdict(list)
+
+    # -- context and scores -----------------------------------------------------------
+    def context(self, batch: dict[str, torch.Tensor], mask_exteroception: torch.Tensor | bool | None = None
+                ) -> torch.Tensor:
+        """S_hat = [c_t; z_p]; where ``mask_exteroception`` is true, c_t is zero (blind)."""
+        parts = []
+        if self.fusion is not None:
+            tokens = [e.embed(batch) for e in (self.visual, self.mesh) if e is not None]
+            c = self.fusion(tokens)
+            if mask_exteroception is not None:
+                mask = torch.as_tensor(mask_exteroception, device=c.device, dtype=torch.bool)
+                c = torch.where(mask.reshape(-1, 1) if mask.dim() else mask, torch.zeros_like(c), c)
+            parts.append(c)
+        if self.proprio is not None:
+            parts.append(self.proprio.embed(batch))
+        return torch.cat(parts, dim=-1)
+
+    def forward(self, batch: dict[str, torch.Tensor], mask_exteroception: torch.Tensor | bool | None = None
+                ) -> torch.Tensor:
+        """Scores [B, K] of every library sequence (higher is better)."""
+        return self.scorer(self.context(batch, mask_exteroception), self.sequence_encoder(self.sequences))
+
+    # -- training ---------------------------------------------------------------------
+    def _loss(self, scores: torch.Tensor, costs: torch.Tensor) -> torch.Tensor:
+        c = self.loss_cfg
+        return rollout_loss(c["kind"], scores, costs, c["temperature"], c["margin"])
+
+    def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
+        b = batch["costs"].shape[0]
+        # Exteroception dropout: the blind context [0; z_p] must stay useful.
+        mask = torch.rand(b, generator=self._generator) < self.ext_dropout
+        loss = self._loss(self(batch, mask.to(self.device)), batch["costs"])
+        self.log("train/loss", loss, prog_bar=True, batch_size=b)
+        return loss
+
+    def _evaluate(self, batch: dict[str, torch.Tensor], stage: str) -> None:
+        scores = self(batch)
+        b = scores.shape[0]
+        self.log(f"{stage}/loss", self._loss(scores, batch["costs"]), batch_size=b)
+        for name, value in selection_metrics(scores, batch["costs"], self.nominal_index).items():
+            self._val[name].append(value.detach().cpu())
+        self._val["physical"].append(batch["physical"].cpu())
+
+    def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+        self._evaluate(batch, "val")
+
+    def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+        self._evaluate(batch, "test")
+
+    def _log_epoch(self, stage: str) -> None:
+        if not self._val:
+            return
+        m = {k: torch.cat(v) for k, v in self._val.items()}
+        self._val.clear()
+        self.log_dict(summarise(m, self.class_names.get("physical", []), stage), sync_dist=True)
+
+    def on_validation_epoch_end(self) -> None:
+        self._log_epoch("val")
+
+    def on_test_epoch_end(self) -> None:
+        self._log_epoch("test")
+
+    def configure_optimizers(self) -> torch.optim.Optimizer:
+        factory = self.optimizer_factory or (lambda params: torch.optim.Adam(params, lr=1e-3))
+        return factory(self.parameters())
+
+
+def summarise(m: dict[str, torch.Tensor], physical_names: list[str], stage: str) -> dict[str, float]:
+    """Overall and per-physical-class means; regret also relative to the nominal's."""
+    out: dict[str, float] = {}
+    groups = {"": torch.ones_like(m["physical"], dtype=torch.bool)}
+    for i, name in enumerate(physical_names):
+        if (m["physical"] == i).any():
+            groups[f"/{name}"] = m["physical"] == i
+    for suffix, sel in groups.items():
+        for key in ("top1", "regret", "spearman", "nominal_regret", "random_regret"):
+            out[f"{stage}/{key}{suffix}"] = float(m[key][sel].mean())
+        nominal = m["nominal_regret"][sel].mean()
+        out[f"{stage}/regret_vs_nominal{suffix}"] = float(m["regret"][sel].mean() / (nominal + 1e-9))
+    return out

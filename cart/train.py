@@ -1,0 +1,93 @@
+"""The main job: labelled rollouts (generated or reused by config hash) -> CART -> checkpoint.
+
+``python train.py robot=anymal terrain=rough`` (the top-level ``train.py`` calls
+:func:`main`). Returns the validation regret, so Hydra sweepers can optimise it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+import lightning as L
+import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+import cart.config.schema
+import cart.config.store  # noqa: F401  (registers the config schemas)
+from cart.config.paths import CONF_DIR
+from cart.data.datamodule import CartDataModule
+from cart.data.generation import generate
+from cart.errors import ConfigError, report_errors
+from cart.modules.cart_module import CARTModule
+from cart.tss import SequenceLibrary, build_library
+
+SWEEP_METRIC = "val/regret"
+
+
+def instantiate_all(node: DictConfig | None) -> list:
+    """Objects from a dict of ``_target_`` configs (callbacks, loggers); null entries skipped."""
+    if not node:
+        return []
+    return [instantiate(v) for v in node.values() if v is not None and "_target_" in v]
+
+
+def build_model(cfg: DictConfig, library: SequenceLibrary, class_names: dict | None = None) -> CARTModule:
+    return instantiate(cfg.model, sequences=torch.from_numpy(library.sequences),
+                       nominal_index=library.nominal_index, class_names=class_names)
+
+
+def save_model(path: Path, model: CARTModule, cfg: DictConfig, metrics: dict[str, float]) -> None:
+    """A plain state dict plus the resolved config: loads with torch.load(..., weights_only=True)."""
+    torch.save({"state_dict": model.state_dict(), "config": OmegaConf.to_container(cfg, resolve=True),
+                "metrics": metrics}, path)
+
+
+def load_model(path: str | Path) -> tuple[CARTModule, DictConfig]:
+    """Rebuild a model saved by :func:`save_model`."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"ckpt: no checkpoint file at {path}")
+    blob = torch.load(path, map_location="cpu", weights_only=True)
+    cfg = OmegaConf.create(blob["config"])
+    model = build_model(cfg, build_library(OmegaConf.to_object(OmegaConf.merge(
+        OmegaConf.structured(cart.config.schema.TssConfig), cfg.tss))))
+    model.load_state_dict(blob["state_dict"])
+    return model.eval(), cfg
+
+
+def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
+    L.seed_everything(int(cfg.seed), workers=True)
+    if cfg.ckpt_path and not Path(cfg.ckpt_path).is_file():
+        raise ConfigError(f"ckpt_path: no checkpoint file at {cfg.ckpt_path}")
+    summary = generate(cfg)
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    dm = CartDataModule(summary["dir"], batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
+                        num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed))
+    dm.setup()
+    model = build_model(cfg, library, dm.train_set.vocab)
+    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=instantiate_all(cfg.callbacks),
+                                     logger=instantiate_all(cfg.logger) or False)
+    trainer.fit(model, datamodule=dm, ckpt_path=cfg.ckpt_path)
+    metrics = {k: float(v) for k, v in trainer.callback_metrics.items() if k.startswith("val/")}
+    best = getattr(trainer.checkpoint_callback, "best_model_path", "") if trainer.checkpoint_callback else ""
+    if cfg.test and not trainer.fast_dev_run:
+        tested = trainer.test(model, datamodule=dm, ckpt_path=best or None, verbose=False)
+        metrics.update({k: float(v) for k, v in (tested[0] if tested else {}).items()})
+    OmegaConf.save(cfg, out_dir / "config.yaml", resolve=True)
+    save_model(out_dir / "model.pt", model, cfg, metrics)
+    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    return metrics
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
+@report_errors
+def main(cfg: DictConfig) -> float:
+    out_dir = Path(HydraConfig.get().runtime.output_dir)
+    metrics = train(cfg, out_dir)
+    summary = {"run_dir": str(out_dir), **{k: metrics[k] for k in sorted(metrics) if "/" in k and k.count("/") == 1}}
+    print(json.dumps(summary))
+    return metrics.get(SWEEP_METRIC, float("nan"))

@@ -1,0 +1,25 @@
+model_checkpoint:
+  _target_: lightning.pytorch.callbacks.ModelCheckpoint
+  dirpath: ${hydra:runtime.output_dir}/checkpoints
+  filename: "epoch{epoch:03d}-regret{val/regret:.4f}"
+  auto_insert_metric_name: false
+  monitor: val/regret
+  mode: min
+  save_top_k: 1
+  save_weights_only: false
+last_checkpoint:  # the latest epoch, always: what ckpt_path= resumes from
+  _target_: lightning.pytorch.callbacks.ModelCheckpoint
+  dirpath: ${hydra:runtime.output_dir}/checkpoints
+  filename: last
+  enable_version_counter: false
+  save_top_k: 1
+early_stopping:
+  _target_: lightning.pytorch.callbacks.EarlyStopping
+  monitor: val/regret
+  mode: min
+  patience: 10
+learning_rate_monitor:
+  _target_: lightning.pytorch.callbacks.LearningRateMonitor
+  logging_interval: epoch
+progress_bar:
+  _target_: lightning.pytorch.callbacks.RichProgressBar

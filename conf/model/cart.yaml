@@ -1,0 +1,42 @@
+# CART (paper section 3.2-3.3): f_v, f_m, f_p -> Attn(z_v, z_m) = c_t -> S_hat = [c_t; z_p]
+# -> g(z_xi, S_hat) for every library sequence. An ablation sets an encoder to null.
+defaults:
+  - fusion: attention  # ablation no_attention overrides /model/fusion with concat
+  - _self_
+
+_target_: cart.modules.cart_module.CARTModule
+visual:
+  _target_: cart.modules.visual.VisualEncoder
+  in_channels: 4
+  channels: [32, 64, 128]
+  out_dim: 256
+mesh:
+  _target_: cart.modules.mesh.MeshEncoder
+  in_dim: 128
+  hidden: 256
+  out_dim: 256
+proprio:
+  _target_: cart.modules.proprio.ProprioEncoder
+  in_dim: 57
+  hidden: 128
+  out_dim: 256
+sequence_encoder:
+  _target_: cart.modules.sequence.SequenceEncoder
+  _partial_: true
+  hidden: 64
+  out_dim: 64
+scorer:
+  _target_: cart.modules.scorer.Scorer
+  _partial_: true
+  hidden: 256
+optimizer:
+  _target_: torch.optim.Adam
+  _partial_: true
+  lr: 1.0e-3
+  weight_decay: 1.0e-5
+loss:
+  kind: listwise  # listwise | pairwise | regression
+  temperature: 0.5  # of softmax(-J / T) on per-sample standardised costs
+  margin: 0.1  # pairwise: minimum standardised cost gap of a ranked pair
+ext_dropout: 0.2  # probability of training a sample blind: c_t = 0
+seed: ${seed}

@@ -1,0 +1,24 @@
+# python train.py: generate (or reuse) labelled rollouts, train CART, test, save.
+defaults:
+  - _self_
+  - labelling
+  - model: cart
+  - trainer: cpu
+  - logger: wandb
+  - callbacks: default
+  - experiment: null
+  - ablation: null
+  - debug: null
+
+ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
+test: true  # evaluate the best checkpoint on the validation episodes after fitting
+tags: []
+
+hydra:
+  run:
+    dir: outputs/train/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/train/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

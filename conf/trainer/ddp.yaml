@@ -1,0 +1,7 @@
+defaults:
+  - gpu
+  - _self_
+
+devices: 2
+strategy: ddp
+sync_batchnorm: true

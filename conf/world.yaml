@@ -1,0 +1,13 @@
+# The simulated world every entry point builds: robot, course, controller, task, physics.
+defaults:
+  - robot: anymal
+  - terrain: rough
+  - surfaces: default
+  - controller: trot
+  - optional controller_tuning: ${robot}  # per-robot gait overrides, e.g. spot
+  - task: traverse
+  - physics: default
+  - _self_
+
+difficulty: 0.3  # terrain difficulty in [0, 1]
+seed: 0

@@ -1,0 +1,135 @@
+"""CART model and training: configs compose, ablations do what they say, training runs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from cart.modules.fusion import AttentionFusion, ConcatFusion
+from cart.train import build_model, load_model
+from cart.tss import build_library
+from conftest import CONF, ROOT, compose
+
+ABLATIONS = sorted(p.stem for p in (CONF / "ablation").glob("*.yaml"))
+EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+TINY = ["terrain=flat", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[0.0,0.04]", "tss.seq_len=2",
+        "data.shard_size=3", "data.num_samples=6", "data.max_decisions=3", "data.workers=1", "data.batch_size=4",
+        "task.image_height=24", "task.image_width=32", "logger=csv", "callbacks.progress_bar=null"]
+
+
+def test_required_ablations_exist():
+    assert {"no_vision", "no_mesh", "no_proprio", "no_attention", "single_step", "no_ext_dropout"} <= set(ABLATIONS)
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_every_experiment_composes(name):
+    cfg = compose("train", f"experiment={name}")
+    assert cfg.model._target_.endswith("CARTModule")
+
+
+def _model(*overrides: str):
+    cfg = compose("train", *overrides)
+    return build_model(cfg, build_library(OmegaConf.to_object(cfg.tss)))
+
+
+@pytest.mark.parametrize("name", ABLATIONS)
+def test_ablation_changes_the_model_as_named(name):
+    full, model = _model(), _model(f"ablation={name}")
+    present = {k: getattr(model, k) is not None for k in ("visual", "mesh", "proprio")}
+    expected = {
+        "no_vision": {"visual": False, "mesh": True, "proprio": True},
+        "no_mesh": {"visual": True, "mesh": False, "proprio": True},
+        "no_proprio": {"visual": True, "mesh": True, "proprio": False},
+        "blind": {"visual": False, "mesh": False, "proprio": True},
+    }.get(name, {"visual": True, "mesh": True, "proprio": True})
+    assert present == expected
+    extero = int(present["visual"]) + int(present["mesh"])
+    assert model.context_dim == 256 * (extero > 0) + 256 * present["proprio"]  # [c_t; z_p] from what is there
+    if model.fusion is not None:
+        assert isinstance(model.fusion, ConcatFusion if name == "no_attention" else AttentionFusion)
+        if isinstance(model.fusion, AttentionFusion):
+            assert len(model.fusion.inputs) == extero
+    assert model.sequences.shape[1] == (1 if name == "single_step" else full.sequences.shape[1])
+    assert model.ext_dropout == (0.0 if name in ("no_ext_dropout", "blind") else full.ext_dropout)
+
+
+def test_masking_exteroception_zeroes_the_fused_context():
+    model = _model().eval()
+    batch = {"rgbd": torch.rand(2, 4, 24, 32), "height_scan": torch.randn(2, 128), "proprio": torch.randn(2, 20, 57)}
+    with torch.no_grad():
+        seen, blind = model.context(batch), model.context(batch, mask_exteroception=True)
+        partly = model.context(batch, mask_exteroception=torch.tensor([True, False]))
+    assert seen.shape == (2, 512)
+    assert torch.all(blind[:, :256] == 0) and torch.equal(blind[:, 256:], seen[:, 256:])
+    assert torch.equal(partly[1], seen[1]) and torch.all(partly[0, :256] == 0)
+    assert model(batch).shape == (2, model.sequences.shape[0])
+
+
+def run_train(tmp: Path, *overrides: str, flags: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "train.py", *flags, *TINY, f"data.root={tmp / 'data'}", *overrides],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+
+
+def last_json(result: subprocess.CompletedProcess) -> dict:
+    assert result.returncode == 0, result.stderr[-3000:]
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("name", ["none", *ABLATIONS])
+def test_fast_dev_run_for_each_ablation(name, tmp_path):
+    ablation = [] if name == "none" else [f"ablation={name}"]
+    out = last_json(run_train(tmp_path, "debug=fdr", f"hydra.run.dir={tmp_path / 'run'}", *ablation))
+    assert out["val/regret"] >= 0.0
+    assert (tmp_path / "run" / "model.pt").exists()
+
+
+def test_checkpoint_loads_weights_only_and_training_resumes(tmp_path):
+    first = tmp_path / "first"
+    last_json(run_train(tmp_path, "debug=default", "trainer.max_epochs=2", f"hydra.run.dir={first}"))
+    blob = torch.load(first / "model.pt", weights_only=True)
+    assert set(blob) == {"state_dict", "config", "metrics"}
+    model, cfg = load_model(first / "model.pt")
+    assert cfg.robot.name == "anymal" and model.sequences.shape[1] == 2
+    ckpt = torch.load(first / "checkpoints" / "last.ckpt", weights_only=True)
+    assert ckpt["epoch"] == 1
+    resumed = tmp_path / "resumed"
+    last = first / "checkpoints" / "last.ckpt"
+    last_json(run_train(tmp_path, "debug=default", "trainer.max_epochs=4", f"ckpt_path={last}",
+                        f"hydra.run.dir={resumed}"))
+    assert torch.load(resumed / "checkpoints" / "last.ckpt", weights_only=True)["epoch"] == 3
+
+
+def test_missing_checkpoint_is_a_clear_error(tmp_path):
+    result = run_train(tmp_path, "debug=fdr", "ckpt_path=/nonexistent/last.ckpt", f"hydra.run.dir={tmp_path / 'r'}")
+    assert result.returncode != 0 and "ckpt_path" in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.slow
+def test_short_training_beats_random_and_nominal_on_held_out_episodes(tmp_path):
+    """Default library (K = 46) on rough ground; held-out = validation episodes."""
+    result = subprocess.run(
+        [sys.executable, "train.py", "terrain=rough", "data.num_samples=160", "data.shard_size=16", "data.workers=2",
+         "data.max_decisions=10", "task.image_height=36", "task.image_width=64", "trainer.max_epochs=25",
+         "logger=csv", "callbacks.progress_bar=null", f"data.root={tmp_path / 'data'}",
+         f"hydra.run.dir={tmp_path / 'run'}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=1200)
+    out = last_json(result)
+    assert out["test/regret"] < out["test/random_regret"]
+    assert out["test/regret"] < out["test/nominal_regret"]
+
+
+@pytest.mark.slow
+def test_multirun_sweep_over_sequence_length_with_joblib(tmp_path):
+    result = run_train(tmp_path, "debug=fdr", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "tss.seq_len=1,2",
+                       f"hydra.sweep.dir={tmp_path / 'sweep'}", flags=("-m",))
+    assert result.returncode == 0, result.stderr[-3000:]
+    runs = sorted((tmp_path / "sweep").glob("*/model.pt"))
+    assert len(runs) == 2
+    lengths = {torch.load(p, weights_only=True)["config"]["tss"]["seq_len"] for p in runs}
+    assert lengths == {1, 2}
