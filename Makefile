@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: train data test test-all lint bench clean
+.PHONY: train walk data test test-all lint bench clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -13,8 +13,11 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install -e ".[dev,robots]"
 	touch $@
 
-# Until training lands (issue 4), the main job is the walk demo.
+# The main job: generate (or reuse) labelled rollouts, train CART, test, save (python train.py).
 train: $(VENV)/.installed
+	$(PY) train.py $(ARGS)
+
+walk: $(VENV)/.installed
 	$(PY) -m cart.sim.walk $(ARGS)
 
 # The default labelled-rollout dataset (python -m cart.generate; see README "Labelled rollouts").
@@ -28,7 +31,7 @@ test-all: $(VENV)/.installed
 	$(PY) -m pytest -q $(ARGS)
 
 lint: $(VENV)/.installed
-	$(VENV)/bin/ruff check cart tests benchmarks conftest.py
+	$(VENV)/bin/ruff check cart tests benchmarks conftest.py train.py
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/sim_throughput.py

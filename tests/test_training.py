@@ -114,8 +114,7 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
 def test_short_training_beats_random_and_nominal_on_held_out_episodes(tmp_path):
     """Default library (K = 46) on rough ground; held-out = validation episodes."""
     result = subprocess.run(
-        [sys.executable, "train.py", "terrain=rough", "data.num_samples=160", "data.shard_size=16", "data.workers=2",
-         "data.max_decisions=10", "task.image_height=36", "task.image_width=64", "trainer.max_epochs=25",
+        [sys.executable, "train.py", "terrain=rough", "data.num_samples=256", "data.workers=2", "trainer.max_epochs=30",
          "logger=csv", "callbacks.progress_bar=null", f"data.root={tmp_path / 'data'}",
          f"hydra.run.dir={tmp_path / 'run'}"],
         cwd=ROOT, capture_output=True, text=True, timeout=1200)

@@ -236,6 +236,6 @@ class DataConfig:
     job: int = 0  # multirun sharding: this job writes shards with index % num_jobs == job
     num_jobs: int = 1
     # loading
-    batch_size: int = 64
+    batch_size: int = 32
     val_fraction: float = 0.2  # of episodes, not samples: no leakage between splits
     loader_workers: int = 0

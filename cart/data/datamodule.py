@@ -42,12 +42,16 @@ def load_manifest(directory: Path, verify: bool = True) -> dict:
 class LabelledRollouts(Dataset):
     """Samples (shard, row) of one dataset; shard files open lazily in each process."""
 
-    def __init__(self, directory: Path, rows: list[tuple[str, int]], vocab: dict[str, list[str]]) -> None:
+    def __init__(self, directory: Path, rows: list[tuple[str, int]], vocab: dict[str, list[str]],
+                 cache: bool = True) -> None:
         self.directory = Path(directory)
         self.rows = rows
         self.vocab = vocab
         self._index = {k: {name: i for i, name in enumerate(v)} for k, v in vocab.items()}
         self._files: dict[str, h5py.File] = {}
+        # Decoded samples are kept after the first epoch: decompressing images dominated
+        # epoch time, and a CPU-scale dataset (tens of MB) fits in memory.
+        self._cache: dict[int, dict[str, torch.Tensor]] | None = {} if cache else None
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -58,6 +62,14 @@ class LabelledRollouts(Dataset):
         return self._files[name]
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        if self._cache is not None and i in self._cache:
+            return self._cache[i]
+        sample = self._read(i)
+        if self._cache is not None:
+            self._cache[i] = sample
+        return sample
+
+    def _read(self, i: int) -> dict[str, torch.Tensor]:
         name, row = self.rows[i]
         f = self._file(name)
         rgb = torch.from_numpy(f["rgb"][row].astype(np.float32) / 255.0)
@@ -78,6 +90,7 @@ class LabelledRollouts(Dataset):
     def __getstate__(self) -> dict:  # open files do not cross process boundaries
         state = self.__dict__.copy()
         state["_files"] = {}
+        state["_cache"] = {} if self._cache is not None else None
         return state
 
 
@@ -105,11 +118,11 @@ def index_dataset(directory: Path, verify: bool = True) -> tuple[dict, list[tupl
 
 class CartDataModule(L.LightningDataModule):
     def __init__(self, directory: str | Path, batch_size: int = 64, val_fraction: float = 0.2,
-                 num_workers: int = 0, split_seed: int = 0) -> None:
+                 num_workers: int = 0, split_seed: int = 0, cache: bool = True) -> None:
         super().__init__()
         self.directory = Path(directory)
         self.batch_size, self.val_fraction = batch_size, val_fraction
-        self.num_workers, self.split_seed = num_workers, split_seed
+        self.num_workers, self.split_seed, self.cache = num_workers, split_seed, cache
         self.train_set: LabelledRollouts | None = None
         self.val_set: LabelledRollouts | None = None
         self.manifest: dict = {}
@@ -119,8 +132,9 @@ class CartDataModule(L.LightningDataModule):
             return
         self.manifest, rows, vocab = index_dataset(self.directory)
         train_eps, val_eps = split_by_episode(np.array([e for *_, e in rows]), self.val_fraction, self.split_seed)
-        self.train_set = LabelledRollouts(self.directory, [(f, r) for f, r, e in rows if e in train_eps], vocab)
-        self.val_set = LabelledRollouts(self.directory, [(f, r) for f, r, e in rows if e in val_eps], vocab)
+        pick = lambda eps: [(f, r) for f, r, e in rows if e in eps]  # noqa: E731
+        self.train_set = LabelledRollouts(self.directory, pick(train_eps), vocab, self.cache)
+        self.val_set = LabelledRollouts(self.directory, pick(val_eps), vocab, self.cache)
 
     def _loader(self, dataset: Dataset, shuffle: bool) -> DataLoader:
         generator = torch.Generator().manual_seed(self.split_seed)

@@ -17,7 +17,7 @@ early_stopping:
   _target_: lightning.pytorch.callbacks.EarlyStopping
   monitor: val/regret
   mode: min
-  patience: 10
+  patience: 15
 learning_rate_monitor:
   _target_: lightning.pytorch.callbacks.LearningRateMonitor
   logging_interval: epoch
