@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import hydra
@@ -77,6 +78,8 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     if cfg.test and not trainer.fast_dev_run:
         tested = trainer.test(model, datamodule=dm, ckpt_path=best or None, verbose=False)
         metrics.update({k: float(v) for k, v in (tested[0] if tested else {}).items()})
+    if "wandb" in sys.modules and sys.modules["wandb"].run is not None:
+        sys.modules["wandb"].finish()  # now, so its sign-off lines come before our summary line
     OmegaConf.save(cfg, out_dir / "config.yaml", resolve=True)
     save_model(out_dir / "model.pt", model, cfg, metrics)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
