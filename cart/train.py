@@ -91,6 +91,6 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
 def main(cfg: DictConfig) -> float:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
     metrics = train(cfg, out_dir)
-    summary = {"run_dir": str(out_dir), **{k: metrics[k] for k in sorted(metrics) if "/" in k and k.count("/") == 1}}
+    summary = {"run_dir": str(out_dir), **{k: metrics[k] for k in sorted(metrics) if k.count("/") == 1}}
     print(json.dumps(summary))
     return metrics.get(SWEEP_METRIC, float("nan"))

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import lightning as L
 import numpy as np
 import pytest
+import torch
 from omegaconf import OmegaConf
 
 from cart.data.collect import Episode, behaviour_chooser, episode_seeds, run_episode
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
+from cart.modules.mesh import MeshEncoder
+from cart.modules.probe import LinearProbe
 from cart.tss import build_library
 from conftest import compose
 
@@ -72,3 +76,18 @@ def test_labelling_leaves_the_executed_trajectory_unchanged():
                                    lambda labels, rng, k: next(executed), label=False, observe=False)
     assert len(replay) == len(labelled)
     np.testing.assert_array_equal(q_labelled, q_replay)
+
+
+def test_linear_probe_trains_on_a_frozen_encoder(tiny_dataset):
+    _, summary = tiny_dataset
+    dm = CartDataModule(summary["dir"], batch_size=4, val_fraction=0.5)
+    dm.setup()
+    encoder = MeshEncoder()
+    frozen = {k: v.clone() for k, v in encoder.state_dict().items()}
+    probe = LinearProbe(encoder, num_classes=len(dm.train_set.vocab["physical"]))
+    trainer = L.Trainer(max_epochs=3, logger=False, enable_checkpointing=False, enable_progress_bar=False,
+                        enable_model_summary=False)
+    trainer.fit(probe, datamodule=dm)
+    assert 0.0 <= float(trainer.callback_metrics["probe/accuracy"]) <= 1.0
+    for k, v in encoder.state_dict().items():  # the encoder itself, BatchNorm statistics included, is untouched
+        assert torch.equal(v, frozen[k]), k

@@ -107,9 +107,6 @@ def fell_batch(datas: list[mujoco.MjData], layout: RobotLayout, rot: np.ndarray,
 def fell(data: mujoco.MjData, layout: RobotLayout, ground_height: float, min_height: float,
          max_tilt_cos: float) -> bool:
     """Trunk or knee touching the ground, too much tilt, or too low above the ground."""
-    r = data.xmat[layout.trunk_body]
-    if r[8] < max_tilt_cos:
-        return True
-    if data.qpos[layout.free_qpos + 2] - ground_height < min_height:
-        return True
-    return bool(data.ncon and layout.fall_mask[data.contact.geom[:data.ncon]].any())
+    rot = data.xmat[layout.trunk_body].reshape(1, 3, 3)
+    height = np.array([data.qpos[layout.free_qpos + 2] - ground_height])
+    return bool(fell_batch([data], layout, rot, height, min_height, max_tilt_cos)[0])

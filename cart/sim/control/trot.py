@@ -60,13 +60,6 @@ class TrotState:
         """n copies of a one-robot state, as a batch."""
         return TrotState(*(np.repeat(getattr(self, f.name), n, axis=0) for f in fields(self)))
 
-    def select(self, rows: np.ndarray) -> TrotState:
-        return TrotState(*(getattr(self, f.name)[rows] for f in fields(self)))
-
-    def assign(self, rows: np.ndarray, other: TrotState) -> None:
-        for f in fields(self):
-            getattr(self, f.name)[rows] = getattr(other, f.name)
-
 
 @dataclass(frozen=True)
 class TrotInputs:
