@@ -9,6 +9,7 @@ defaults:
   - experiment: null
   - ablation: null
   - debug: null
+  - override hydra/launcher: joblib  # python train.py -m ... runs jobs in parallel processes
 
 ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
 test: true  # evaluate the best checkpoint on the validation episodes after fitting
@@ -22,3 +23,5 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  launcher:
+    n_jobs: 2  # this machine's cores; each job also trains on CPU threads

@@ -1,11 +1,6 @@
 # @package _global_
 # python train.py -m +sweep=cost_weights : slip vs tracking vs effort weights.
-defaults:
-  - override /hydra/launcher: joblib
-
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       cost.w_dq: 0.5,1.0,2.0
