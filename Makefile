@@ -31,7 +31,7 @@ test-all: $(VENV)/.installed
 	$(PY) -m pytest -q $(ARGS)
 
 lint: $(VENV)/.installed
-	$(VENV)/bin/ruff check cart tests benchmarks conftest.py train.py
+	$(VENV)/bin/ruff check --no-cache cart tests benchmarks train.py
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/sim_throughput.py

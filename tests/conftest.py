@@ -1,4 +1,7 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
 from __future__ import annotations
+
+import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 from pathlib import Path
 

@@ -11,10 +11,10 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from cart.data.datamodule import CartDataModule
 from cart.data.shards import DatasetError
-from conftest import ROOT
 
 TINY = ["terrain=flat", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[0.0,0.04]", "tss.seq_len=1",
         "data.shard_size=3", "data.max_decisions=4", "task.image_height=24", "task.image_width=32"]

@@ -6,6 +6,7 @@ import lightning as L
 import numpy as np
 import pytest
 import torch
+from conftest import compose
 from omegaconf import OmegaConf
 
 from cart.data.collect import Episode, behaviour_chooser, episode_seeds, run_episode
@@ -14,7 +15,6 @@ from cart.data.generation import generate
 from cart.modules.mesh import MeshEncoder
 from cart.modules.probe import LinearProbe
 from cart.tss import build_library
-from conftest import compose
 
 TINY = ["terrain=rough", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[-0.04,0.04]", "tss.seq_len=2",
         "data.shard_size=3", "data.num_samples=6", "data.max_decisions=3", "data.workers=1",

@@ -9,12 +9,12 @@ from pathlib import Path
 
 import pytest
 import torch
+from conftest import CONF, ROOT, compose
 from omegaconf import OmegaConf
 
 from cart.modules.fusion import AttentionFusion, ConcatFusion
 from cart.train import build_model, load_model
 from cart.tss import build_library
-from conftest import CONF, ROOT, compose
 
 ABLATIONS = sorted(p.stem for p in (CONF / "ablation").glob("*.yaml"))
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from conftest import compose_walk
 
 from cart.sim.walk import walk
-from conftest import compose_walk
 
 ANYMAL_TERRAINS = ["flat", "rough", "slope_up", "slope_down", "boxes", "snow_grass"]
 

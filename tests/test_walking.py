@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import compose_walk
 from dm_control import composer
 
 from cart.data.observations import PROPRIO_DIM
@@ -11,7 +12,6 @@ from cart.sim.control.base import BaseCommand
 from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.snapshot import restore_snapshot, take_snapshot
 from cart.sim.walk import walk
-from conftest import compose_walk
 
 
 def test_flat_speed_tracks_command(sim_factory):
