@@ -77,13 +77,16 @@ class Episode:
 
     def act(self, alpha: float, dh: float) -> None:
         """Execute one decision's command on the main trajectory."""
-        action = (alpha, dh)
         for _ in range(self.ticks):
-            self.task.before_step(self.physics, action, None)
-            mujoco.mj_step(self.model, self.data, self.substeps)
-            self.task.after_step(self.physics, None)
+            self.act_tick(alpha, dh)
             if self.done:
                 return
+
+    def act_tick(self, alpha: float, dh: float) -> None:
+        """One control tick (20 ms) of the main trajectory under (alpha, dh)."""
+        self.task.before_step(self.physics, (alpha, dh), None)
+        mujoco.mj_step(self.model, self.data, self.substeps)
+        self.task.after_step(self.physics, None)
 
     def observe(self) -> dict:
         rgb, depth = self.task.camera(self.physics).render(self.data)

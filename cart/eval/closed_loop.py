@@ -1,0 +1,57 @@
+"""One closed-loop trial: a policy drives a traversal episode; the paper's per-run metrics.
+
+Besides the motion metrics it records the realised rollout cost of every executed
+decision (the same J as the labels, measured along the executed trajectory), so methods
+compare on the objective they were trained for.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from cart.config.schema import CostConfig
+from cart.data.collect import Episode, EpisodeSeeds
+from cart.data.cost import CostAccumulator
+from cart.data.observations import reference_velocity_batch
+from cart.eval.metrics import episode_metrics
+from cart.eval.policies import Policy
+from cart.sim.control.trot import TrotInputs
+from cart.tss import SequenceLibrary
+
+
+def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: EpisodeSeeds,
+              max_decisions: int, blind_schedule: list[bool] | None = None) -> dict:
+    """Metrics of one trial; ``blind_schedule[i]`` masks exteroception at decision i."""
+    ep = Episode(cfg, library, seeds)
+    cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
+    lay, task = ep.task.layout, ep.task.cfg
+    costs, alphas, dhs = [], [], []
+    for i in range(max_decisions):
+        if ep.done:
+            break
+        blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
+        alpha, dh, _ = policy.choose(ep, seeds.behaviour, blind)
+        acc = CostAccumulator(cost_cfg, lay, 1)
+        ticks = 0
+        for _ in range(ep.ticks):
+            ep.act_tick(alpha, dh)
+            inp = TrotInputs.gather([ep.data], lay)
+            v_ref = reference_velocity_batch(ep.data.qpos[lay.free_qpos + 1:lay.free_qpos + 2], inp.rot, task.speed,
+                                             task.heading_gain, task.lateral_gain)
+            target = v_ref[:, :2] * (alpha if cost_cfg.tracking == "commanded" else 1.0)
+            acc.add(ep.data.sensordata[None], ep.data.actuator_force[None], inp.vel, inp.rot, target,
+                    np.ones(1, dtype=bool))
+            ticks += 1
+            if ep.done:
+                break
+        j, _ = acc.result(ep.ticks, np.array([ep.task.fell]))
+        costs.append(float(j[0]))
+        alphas.append(alpha)
+        dhs.append(dh)
+    ep.task.close()
+    metrics = episode_metrics(ep.task.log.as_arrays(), ep.task.control_timestep, ep.task.success, ep.task.fell)
+    metrics.update(method=policy.name, cost=float(np.mean(costs)) if costs else float("nan"),
+                   decisions=len(costs), alpha_profile=alphas, dh_profile=dhs,
+                   difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
+    return metrics

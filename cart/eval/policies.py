@@ -1,0 +1,106 @@
+"""High-level policies with one interface: at each 0.4 s decision, pick (alpha, dh).
+
+``nominal`` (alpha 1, dh 0: the low-level controller alone, the paper's "Baseline"),
+``conservative`` (a fixed slower command), ``random`` (a random library sequence),
+``oracle`` (labels every candidate from the true simulator state and takes the cheapest:
+the best any selector over this library can do, simulation only) and ``cart`` (a trained
+CARTModule scoring the library from live observations; its exteroception can be masked).
+Each returns the library index it chose, or -1 for a command outside the library.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+import torch
+
+from cart.data.collect import Episode
+from cart.errors import ConfigError
+from cart.modules.cart_module import CARTModule
+from cart.tss import SequenceLibrary
+
+
+class Policy(Protocol):
+    name: str
+
+    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        """(alpha, dh, library index or -1) for the next decision."""
+        ...
+
+
+class FixedCommand:
+    def __init__(self, name: str, alpha: float, dh: float) -> None:
+        self.name, self.alpha, self.dh = name, alpha, dh
+
+    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        return self.alpha, self.dh, -1
+
+
+class RandomSequence:
+    name = "random"
+
+    def __init__(self, library: SequenceLibrary) -> None:
+        self.library = library
+
+    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        k = int(rng.integers(self.library.size))
+        alpha, dh = self.library.sequences[k, 0]
+        return float(alpha), float(dh), k
+
+
+class Oracle:
+    name = "oracle"
+
+    def __init__(self, library: SequenceLibrary) -> None:
+        self.library = library
+
+    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        k = int(np.argmin(episode.brancher.label(self.library).costs))
+        alpha, dh = self.library.sequences[k, 0]
+        return float(alpha), float(dh), k
+
+
+def observation_batch(episode: Episode) -> dict[str, torch.Tensor]:
+    """The live S_v, S_m, S_p of an episode as a batch of one, as the DataModule yields them."""
+    obs = episode.observe()
+    rgb = torch.from_numpy(obs["rgb"].astype(np.float32) / 255.0)
+    depth = torch.from_numpy(obs["depth"].astype(np.float32))[None]
+    return {"rgbd": torch.cat([rgb, depth])[None], "height_scan": torch.from_numpy(obs["height_scan"])[None],
+            "proprio": torch.from_numpy(obs["proprio"])[None]}
+
+
+class CartPolicy:
+    """TSS with a trained model: score the library, apply the first command of the best."""
+
+    def __init__(self, model: CARTModule, name: str = "cart") -> None:
+        self.model, self.name = model.eval(), name
+
+    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        with torch.no_grad():
+            scores = self.model(observation_batch(episode), mask_exteroception=blind)[0]
+        k = int(torch.argmax(scores))
+        alpha, dh = self.model.sequences[k, 0].tolist()
+        return float(alpha), float(dh), k
+
+
+MODEL_FREE = ("nominal", "conservative", "random", "oracle")
+MODEL_BASED = ("cart", "blind", "vision_only")
+
+
+def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
+                conservative_alpha: float = 0.6) -> Policy:
+    if name == "nominal":
+        return FixedCommand("nominal", 1.0, 0.0)
+    if name == "conservative":
+        return FixedCommand("conservative", conservative_alpha, 0.0)
+    if name == "random":
+        return RandomSequence(library)
+    if name == "oracle":
+        return Oracle(library)
+    if name in MODEL_BASED:
+        if model is None:
+            raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
+        return CartPolicy(model, name)
+    allowed = ", ".join(MODEL_FREE + MODEL_BASED)
+    raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")
