@@ -20,7 +20,7 @@ ABLATIONS = sorted(p.stem for p in (CONF / "ablation").glob("*.yaml"))
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
 TINY = ["terrain=flat", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[0.0,0.04]", "tss.seq_len=2",
         "data.shard_size=3", "data.num_samples=6", "data.max_decisions=3", "data.workers=1", "data.batch_size=4",
-        "task.image_height=24", "task.image_width=32", "logger=csv", "callbacks.progress_bar=null"]
+        "task.image_height=24", "task.image_width=32", "logger=csv"]
 
 
 def test_required_ablations_exist():

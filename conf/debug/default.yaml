@@ -1,5 +1,5 @@
 # @package _global_
-# A few real epochs on a small dataset, CSV logging, no progress bar bells.
+# Two real epochs on a 64-sample dataset, CSV logging, anomaly detection on.
 defaults:
   - override /logger: csv
 
