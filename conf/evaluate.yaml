@@ -1,0 +1,16 @@
+# python -m cart.evaluate ckpt=PATH robot=anymal terrain=rough difficulty=0.8 eval.trials=20 eval.methods=[...]
+defaults:
+  - _self_
+  - labelling
+  - model: cart
+  - eval: default
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+
+ckpt: null  # a model.pt from train.py; needed only by the model-based methods
+
+hydra:
+  run:
+    dir: outputs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false
