@@ -15,7 +15,7 @@ import lightning as L
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 import cart.config.schema
 import cart.config.store  # noqa: F401  (registers the config schemas)
@@ -23,6 +23,7 @@ from cart.config.paths import CONF_DIR
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
 from cart.errors import ConfigError, report_errors
+from cart.eval.jsonsafe import json_safe
 from cart.modules.cart_module import CARTModule
 from cart.tss import SequenceLibrary, build_library
 
@@ -70,8 +71,11 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
                         num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed))
     dm.setup()
     model = build_model(cfg, library, dm.train_set.vocab)
-    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=instantiate_all(cfg.callbacks),
-                                     logger=instantiate_all(cfg.logger) or False)
+    callbacks = instantiate_all(cfg.callbacks)
+    for cb in callbacks:
+        if hasattr(cb, "bind_world"):  # closed-loop callbacks drive the run's own world
+            cb.bind_world(cfg)
+    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=callbacks, logger=instantiate_all(cfg.logger) or False)
     trainer.fit(model, datamodule=dm, ckpt_path=cfg.ckpt_path)
     metrics = {k: float(v) for k, v in trainer.callback_metrics.items() if k.startswith("val/")}
     best = getattr(trainer.checkpoint_callback, "best_model_path", "") if trainer.checkpoint_callback else ""
@@ -83,7 +87,21 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     OmegaConf.save(cfg, out_dir / "config.yaml", resolve=True)
     save_model(out_dir / "model.pt", model, cfg, metrics)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    if cfg.final_eval and not trainer.fast_dev_run:
+        metrics["evaluation"] = final_evaluation(cfg, out_dir)
     return metrics
+
+
+def final_evaluation(cfg: DictConfig, out_dir: Path) -> dict:
+    """The saved model against the baselines (``eval``), report in ``out_dir/evaluation``."""
+    from cart.evaluate import evaluate
+
+    eval_cfg = cfg.copy()
+    with open_dict(eval_cfg):
+        eval_cfg.ckpt = str(out_dir / "model.pt")
+    result = evaluate(eval_cfg, out_dir / "evaluation")
+    (out_dir / "evaluation" / "result.json").write_text(json.dumps(json_safe(result), indent=2))
+    return result
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
@@ -92,5 +110,10 @@ def main(cfg: DictConfig) -> float:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
     metrics = train(cfg, out_dir)
     summary = {"run_dir": str(out_dir), **{k: metrics[k] for k in sorted(metrics) if k.count("/") == 1}}
+    if "evaluation" in metrics:
+        ev = metrics["evaluation"]
+        success = {m: s["success_rate"] for m, s in ev["methods"].items()}
+        summary["evaluation"] = {"dir": ev["dir"], "success_rate": success, "targets": ev["targets"]}
+    summary = json_safe(summary)
     print(json.dumps(summary))
     return metrics.get(SWEEP_METRIC, float("nan"))

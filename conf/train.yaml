@@ -6,6 +6,7 @@ defaults:
   - trainer: cpu
   - logger: wandb
   - callbacks: default
+  - eval: after_training
   - experiment: null
   - ablation: null
   - debug: null
@@ -14,6 +15,7 @@ defaults:
 ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
 test: true  # evaluate the best checkpoint on the validation episodes after fitting
 tags: []
+final_eval: true  # end with python -m cart.evaluate of the saved model (eval.*), report in <run>/evaluation
 
 hydra:
   run:

@@ -16,6 +16,7 @@ from cart.data.collect import episode_seeds
 from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
 from cart.eval.policies import make_policy
+from cart.eval.report import paper_targets
 from cart.train import build_model, save_model
 from cart.tss import build_library
 
@@ -76,14 +77,59 @@ def test_evaluate_cli_writes_report_and_json_line(tmp_path):
     out = json.loads(result.stdout.strip().splitlines()[-1])
     assert set(out["methods"]) == {"nominal", "oracle", "cart"}
     assert set(out["avg_improvement"]) == {"nominal", "mean"}
-    for name in ("results.csv", "summary.md", "angular_rate_variance.png", "command_profile.png"):
+    assert set(out["targets"]) == {"success_gain_pts", "rate_var_improvement", "time_ratio", "gap_closed"}
+    for name in ("results.csv", "summary.md", "angular_rate_variance.png", "command_profile.png",
+                 "success_vs_difficulty.png"):
         assert (tmp_path / "eval" / name).stat().st_size > 0
     assert (tmp_path / "eval" / "results.csv").read_text().count("\n") == 1 + 2 * 3
     assert torch.load(ckpt, weights_only=True)["config"]["tss"]["seq_len"] == 1
 
 
+def test_scenarios_resume_and_refuse_a_foreign_directory(tmp_path):
+    grid = ["eval.methods=[nominal,conservative]", "eval.trials=1", "eval.max_decisions=2",
+            "eval.terrains=[rough,boxes]", "eval.difficulties=[0.2,0.6]"]
+    first = _evaluate(tmp_path, *grid)
+    assert first.returncode == 0, first.stderr[-3000:]
+    out = tmp_path / "eval"
+    csv_first = (out / "results.csv").read_text()
+    assert csv_first.count("\n") == 1 + 2 * 2 * 2
+    summary = (out / "summary.md").read_text()
+    assert "boxes d=0.6" in summary and "All scenarios pooled" in summary
+    # a kill mid-write: keep 3 finished trials and half a line; the rerun completes the rest
+    lines = (out / "trials.jsonl").read_text().splitlines()
+    (out / "trials.jsonl").write_text("\n".join(lines[:3]) + "\n" + lines[3][:40])
+    again = _evaluate(tmp_path, *grid)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert (out / "results.csv").read_text() == csv_first
+    foreign = _evaluate(tmp_path, *grid, "eval.conservative_alpha=0.8")
+    assert foreign.returncode != 0 and "hydra.run.dir" in foreign.stderr and "Traceback" not in foreign.stderr
+    assert (out / "results.csv").read_text() == csv_first
+
+
+def test_paper_targets_on_a_hand_example():
+    def row(method, terrain, success, rate_var, cost, time=10.0):
+        return {"method": method, "terrain": terrain, "difficulty": 0.8, "success": success, "fell": not success,
+                "completion_time": time if success else float("nan"), "distance_in_time": 1.0, "cost": cost,
+                "slip": 0.1, "angular_rate_var": rate_var,
+                **{f"{a}{k}_{s}": 0.0 for a in ("roll", "pitch", "yaw") for k in ("", "_rate")
+                   for s in ("mean", "var")}}
+    rows = [row("nominal", "rough", True, 1.0, 0.5), row("nominal", "rough", False, 1.0, 0.5),
+            row("cart", "rough", True, 0.5, 0.3, 11.0), row("cart", "rough", True, 0.5, 0.3, 11.0),
+            row("oracle", "rough", True, 0.4, 0.1), row("oracle", "rough", True, 0.4, 0.1),
+            row("nominal", "boxes", False, 2.0, 1.0), row("cart", "boxes", False, 2.0, 1.0),
+            row("oracle", "boxes", True, 1.0, 0.6)]
+    t = paper_targets(rows)
+    assert t["success_gain_pts"] == pytest.approx((50.0 + 0.0) / 2)  # rough +50 points, boxes 0, averaged
+    assert t["rate_var_improvement"] == pytest.approx((50.0 + 0.0) / 2)
+    assert t["time_ratio"] == pytest.approx(11.0 / 10.0)
+    nominal, cart, oracle = (0.5 + 0.5 + 1.0) / 3, (0.3 + 0.3 + 1.0) / 3, (0.1 + 0.1 + 0.6) / 3
+    assert t["gap_closed"] == pytest.approx((nominal - cart) / (nominal - oracle))
+
+
 @pytest.mark.parametrize(("overrides", "needle"), [
     (["eval.methods=[teleport]"], "eval.methods"),
+    (["eval.methods=[nominal]", "eval.terrains=[lava]"], "eval.terrains"),
+    (["eval.methods=[nominal]", "eval.difficulties=[1.5]"], "eval.difficulties"),
     (["eval.trials=0"], "eval.trials"),
     (["eval.methods=[cart]"], "ckpt"),
     (["eval.methods=[cart]", "ckpt=/nonexistent/model.pt"], "ckpt"),

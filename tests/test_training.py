@@ -105,6 +105,18 @@ def test_checkpoint_loads_weights_only_and_training_resumes(tmp_path):
     assert torch.load(resumed / "checkpoints" / "last.ckpt", weights_only=True)["epoch"] == 3
 
 
+def test_training_logs_closed_loop_metrics_and_ends_with_the_evaluation(tmp_path):
+    run = tmp_path / "run"
+    out = last_json(run_train(tmp_path, "debug=default", f"hydra.run.dir={run}"))
+    assert set(out["evaluation"]["success_rate"]) == {"nominal", "oracle", "cart"}
+    for name in ("results.csv", "summary.md", "success_vs_difficulty.png", "result.json"):
+        assert (run / "evaluation" / name).stat().st_size > 0
+    logged = (next(run.rglob("metrics.csv"))).read_text().splitlines()[0].split(",")
+    for epochwise in ("closed_loop/success_rate/cart", "closed_loop/angular_rate_var/nominal",
+                      "closed_loop_final/avg_improvement/nominal"):
+        assert epochwise in logged
+
+
 def test_missing_checkpoint_is_a_clear_error(tmp_path):
     result = run_train(tmp_path, "debug=fdr", "ckpt_path=/nonexistent/last.ckpt", f"hydra.run.dir={tmp_path / 'r'}")
     assert result.returncode != 0 and "ckpt_path" in result.stderr and "Traceback" not in result.stderr
@@ -115,7 +127,7 @@ def test_short_training_beats_random_and_nominal_on_held_out_episodes(tmp_path):
     """Default library (K = 46) on rough ground; held-out = validation episodes."""
     result = subprocess.run(
         [sys.executable, "train.py", "terrain=rough", "data.num_samples=256", "data.workers=2", "trainer.max_epochs=30",
-         "logger=csv", "callbacks.progress_bar=null", f"data.root={tmp_path / 'data'}",
+         "logger=csv", "callbacks.progress_bar=null", "final_eval=false", f"data.root={tmp_path / 'data'}",
          f"hydra.run.dir={tmp_path / 'run'}"],
         cwd=ROOT, capture_output=True, text=True, timeout=1200)
     out = last_json(result)

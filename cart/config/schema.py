@@ -239,3 +239,20 @@ class DataConfig:
     batch_size: int = 32
     val_fraction: float = 0.2  # of episodes, not samples: no leakage between splits
     loader_workers: int = 0
+
+
+@dataclass
+class EvalConfig:
+    """Closed-loop evaluation (cart.evaluate, the end of train.py, cart.eval.callback)."""
+
+    trials: int = 20  # per method and scenario
+    methods: list[str] = field(default_factory=lambda: ["nominal", "conservative", "random", "oracle", "cart"])
+    terrains: list[str] | None = None  # scenarios: conf/terrain names; null = the run's terrain
+    difficulties: list[float] | None = None  # null = [difficulty]
+    checkpoints: dict[str, str] = field(default_factory=dict)  # per-method model.pt (blind, vision_only); else ckpt
+    seed_offset: int = 1_000_000  # trial seeds start here: disjoint from the training shards' seeds
+    max_decisions: int = 70  # 28 s per trial at 0.4 s
+    workers: int = 2
+    conservative_alpha: float = 0.6
+    distance_horizon: float = 10.0  # s, for "distance in a fixed time"
+    bootstrap: int = 1000  # resamples for the confidence intervals

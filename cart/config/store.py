@@ -11,6 +11,7 @@ from hydra.core.config_store import ConfigStore
 from cart.config.schema import (
     CostConfig,
     DataConfig,
+    EvalConfig,
     PhysicsConfig,
     RobotConfig,
     SurfaceLibrary,
@@ -30,6 +31,7 @@ SCHEMAS = {
     "tss": TssConfig,
     "cost": CostConfig,
     "data": DataConfig,
+    "eval": EvalConfig,
 }
 
 

@@ -21,19 +21,25 @@ from cart.tss import SequenceLibrary
 
 
 def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: EpisodeSeeds,
-              max_decisions: int, blind_schedule: list[bool] | None = None) -> dict:
-    """Metrics of one trial; ``blind_schedule[i]`` masks exteroception at decision i."""
+              max_decisions: int, blind_schedule: list[bool] | None = None, warmup: int = 1,
+              distance_horizon: float = 10.0) -> dict:
+    """Metrics of one trial; ``blind_schedule[i]`` masks exteroception at decision i.
+
+    ``warmup`` nominal decisions come first for every method (as in data collection: they
+    fill the proprioceptive window); decision 0 of the schedule and profiles follows them.
+    """
     ep = Episode(cfg, library, seeds)
+    for _ in range(warmup):
+        ep.act(1.0, 0.0)
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
     lay, task = ep.task.layout, ep.task.cfg
-    costs, alphas, dhs = [], [], []
+    costs, alphas, dhs, blinds = [], [], [], []
     for i in range(max_decisions):
         if ep.done:
             break
         blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
         alpha, dh, _ = policy.choose(ep, seeds.behaviour, blind)
         acc = CostAccumulator(cost_cfg, lay, 1)
-        ticks = 0
         for _ in range(ep.ticks):
             ep.act_tick(alpha, dh)
             inp = TrotInputs.gather([ep.data], lay)
@@ -42,16 +48,17 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
             target = v_ref[:, :2] * (alpha if cost_cfg.tracking == "commanded" else 1.0)
             acc.add(ep.data.sensordata[None], ep.data.actuator_force[None], inp.vel, inp.rot, target,
                     np.ones(1, dtype=bool))
-            ticks += 1
             if ep.done:
                 break
         j, _ = acc.result(ep.ticks, np.array([ep.task.fell]))
         costs.append(float(j[0]))
+        blinds.append(blind)
         alphas.append(alpha)
         dhs.append(dh)
     ep.task.close()
-    metrics = episode_metrics(ep.task.log.as_arrays(), ep.task.control_timestep, ep.task.success, ep.task.fell)
+    metrics = episode_metrics(ep.task.log.as_arrays(), ep.task.control_timestep, ep.task.success, ep.task.fell,
+                              distance_horizon)
     metrics.update(method=policy.name, cost=float(np.mean(costs)) if costs else float("nan"),
-                   decisions=len(costs), alpha_profile=alphas, dh_profile=dhs,
+                   decisions=len(costs), alpha_profile=alphas, dh_profile=dhs, blind_profile=blinds,
                    difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
     return metrics

@@ -77,8 +77,9 @@ class CartPolicy:
         self.model, self.name = model.eval(), name
 
     def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        batch = {k: v.to(self.model.device) for k, v in observation_batch(episode).items()}
         with torch.no_grad():
-            scores = self.model(observation_batch(episode), mask_exteroception=blind)[0]
+            scores = self.model(batch, mask_exteroception=blind)[0]
         k = int(torch.argmax(scores))
         alpha, dh = self.model.sequences[k, 0].tolist()
         return float(alpha), float(dh), k

@@ -23,3 +23,11 @@ learning_rate_monitor:
   logging_interval: epoch
 progress_bar:
   _target_: lightning.pytorch.callbacks.RichProgressBar
+closed_loop:  # a few trials driven by the model being trained (cart.eval.callback); null disables
+  _target_: cart.eval.callback.ClosedLoopEvaluation
+  every_n_epochs: 10
+  trials: 2
+  methods: [nominal, cart]
+  difficulty: null  # null: the run's difficulty
+  max_decisions: 15  # 6 s per trial
+  seed_offset: 2000000  # disjoint from training and from python -m cart.evaluate

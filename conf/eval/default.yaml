@@ -1,6 +1,13 @@
-# Closed-loop evaluation (python -m cart.evaluate).
-trials: 20  # per method and terrain
+# Closed-loop evaluation (python -m cart.evaluate; the end of python train.py).
+defaults:
+  - schema
+  - _self_
+
+trials: 20  # per method and scenario
 methods: [nominal, conservative, random, oracle, cart]
+terrains: null  # scenarios, e.g. [rough, boxes, slope_up, slope_down]; null: the run's terrain
+difficulties: null  # e.g. [0.7, 0.8, 0.9]; null: [difficulty]
+checkpoints: {}  # per-method model.pt, e.g. {blind: PATH, vision_only: PATH}; other model methods use ckpt
 seed_offset: 1000000  # trial seeds start here: disjoint from the training shards' seeds
 max_decisions: 70  # 28 s per trial: enough to reach the goal 13 m ahead at 0.6 m/s
 workers: 2

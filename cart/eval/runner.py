@@ -1,0 +1,201 @@
+"""Closed-loop trials of several methods over several scenarios: parallel and resumable.
+
+A scenario is (terrain, difficulty). Trial ``i`` of every method and scenario uses seed
+``eval.seed_offset + i`` (disjoint from the training shards), so methods drive the same
+courses. Each finished trial is appended to ``trials.jsonl`` at once; a rerun into the
+same directory skips what is there, so an interrupted evaluation resumes and the rows
+are the same whatever the worker count or order.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing as mp
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from cart.config.groups import load_option
+from cart.data.collect import EpisodeSeeds
+from cart.errors import ConfigError
+from cart.eval.closed_loop import run_trial
+from cart.eval.policies import MODEL_BASED, MODEL_FREE, make_policy
+from cart.tss import build_library
+
+TRIALS_FILE = "trials.jsonl"
+FINGERPRINT_FILE = "evaluation.json"
+# eval keys that choose which trials run or how they are summarised, not what a trial does
+_SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints")
+
+
+@dataclass(frozen=True)
+class TrialKey:
+    terrain: str
+    difficulty: float
+    method: str
+    trial: int
+
+
+def scenarios(cfg: DictConfig) -> list[tuple[str, float]]:
+    terrains = list(cfg.eval.terrains) if cfg.eval.terrains else [str(cfg.terrain.name)]
+    difficulties = list(cfg.eval.difficulties) if cfg.eval.difficulties else [float(cfg.difficulty)]
+    return [(t, float(d)) for t in terrains for d in difficulties]
+
+
+def scenario_config(cfg: DictConfig, terrain: str, difficulty: float) -> DictConfig:
+    """The run's config with the scenario's terrain (a conf/terrain option) and difficulty."""
+    out = cfg.copy()
+    if terrain != cfg.terrain.name:
+        out.terrain = load_option("terrain", terrain, "eval.terrains")
+    out.difficulty = float(difficulty)
+    return out
+
+
+def checkpoint_for(cfg: DictConfig, method: str) -> str | None:
+    """``eval.checkpoints[method]`` if given, else ``ckpt``; None for model-free methods."""
+    if method not in MODEL_BASED:
+        return None
+    return str((cfg.eval.checkpoints or {}).get(method) or cfg.ckpt or "") or None
+
+
+def validate_eval(cfg: DictConfig) -> None:
+    allowed = ", ".join(MODEL_FREE + MODEL_BASED)
+    if cfg.eval.trials <= 0:
+        raise ConfigError(f"eval.trials={cfg.eval.trials}: must be >= 1")
+    if not cfg.eval.methods:
+        raise ConfigError(f"eval.methods: empty; allowed: {allowed}")
+    for m in cfg.eval.methods:
+        if m not in MODEL_FREE + MODEL_BASED:
+            raise ConfigError(f"eval.methods: unknown method {m!r}; allowed: {allowed}")
+    for m in cfg.eval.checkpoints or {}:
+        if m not in MODEL_BASED:
+            raise ConfigError(f"eval.checkpoints: {m!r} is not a model-based method; allowed: {', '.join(MODEL_BASED)}")
+    if cfg.eval.max_decisions <= 0:
+        raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")
+    for d in cfg.eval.difficulties or []:
+        if not 0.0 <= d <= 1.0:
+            raise ConfigError(f"eval.difficulties: {d} is outside [0, 1]")
+    for terrain, _ in scenarios(cfg):
+        if terrain != cfg.terrain.name:
+            load_option("terrain", terrain, "eval.terrains")
+    missing = [m for m in cfg.eval.methods if m in MODEL_BASED and not checkpoint_for(cfg, m)]
+    if missing:
+        raise ConfigError(f"ckpt: required by {', '.join(missing)} (or eval.checkpoints.<method>=PATH)")
+    for m in cfg.eval.methods:
+        if m in MODEL_BASED:
+            load_checkpoint(checkpoint_for(cfg, m))  # fail now, clearly, rather than in every worker
+
+
+_models: dict = {}
+
+
+def load_checkpoint(path: str):
+    from cart.train import load_model  # the training stack is only needed for model-based methods
+
+    if path not in _models:
+        try:
+            _models[path] = load_model(path)[0]
+        except ConfigError:
+            raise
+        except Exception as err:  # torch raises assorted types for a damaged file
+            raise ConfigError(f"ckpt: cannot load {path}: {type(err).__name__}: {err}") from err
+    return _models[path]
+
+
+def trial_seeds(cfg: DictConfig, trial: int) -> EpisodeSeeds:
+    """The same course and random stream for every method: trial i is seed seed_offset + i."""
+    base = int(cfg.eval.seed_offset) + trial
+    return EpisodeSeeds(base, float(cfg.difficulty), np.random.default_rng(base))
+
+
+def run_one(cfg: DictConfig, key: TrialKey, model=None, blind_schedule: list[bool] | None = None) -> dict:
+    """One trial of ``key`` (``model``: a live CARTModule, else the method's checkpoint)."""
+    scn = scenario_config(cfg, key.terrain, key.difficulty)
+    library = build_library(OmegaConf.to_object(scn.tss))
+    if model is None and key.method in MODEL_BASED:
+        model = load_checkpoint(checkpoint_for(cfg, key.method))
+    policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha))
+    row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
+                    blind_schedule=blind_schedule, warmup=int(cfg.data.warmup_decisions),
+                    distance_horizon=float(cfg.eval.distance_horizon))
+    row.update(terrain=key.terrain, trial=key.trial)
+    return row
+
+
+def _worker_init() -> None:
+    import torch
+
+    torch.set_num_threads(1)  # one process per core already
+
+
+def _run_task(args: tuple[DictConfig, TrialKey]) -> tuple[TrialKey, dict]:
+    cfg, key = args
+    return key, run_one(cfg, key)
+
+
+def fingerprint(cfg: DictConfig) -> str:
+    """What makes a trial's result: the config minus the trial selection, plus model bytes."""
+    spec = OmegaConf.to_container(cfg, resolve=True)
+    for k in _SELECTION_KEYS:
+        spec["eval"].pop(k, None)
+    spec.pop("ckpt", None)
+    models = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest()
+              for m in cfg.eval.methods if m in MODEL_BASED}
+    return hashlib.sha256(json.dumps([spec, models], sort_keys=True).encode()).hexdigest()
+
+
+def _key_of(row: dict) -> TrialKey:
+    return TrialKey(row["terrain"], float(row["difficulty"]), row["method"], int(row["trial"]))
+
+
+def load_done(out_dir: Path, digest: str) -> dict[TrialKey, dict]:
+    """Finished trials of this config in ``out_dir``; a foreign evaluation there is refused."""
+    fp = out_dir / FINGERPRINT_FILE
+    if fp.exists():
+        if json.loads(fp.read_text()).get("fingerprint") != digest:
+            raise ConfigError(f"hydra.run.dir: {out_dir} holds an evaluation of another config or model; "
+                              "use a new directory (nothing there was changed)")
+    else:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        fp.write_text(json.dumps({"fingerprint": digest}))
+    done: dict[TrialKey, dict] = {}
+    path = out_dir / TRIALS_FILE
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut short by a kill: that trial runs again
+            done[_key_of(row)] = row
+    return done
+
+
+def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[dict]:
+    """Every (scenario, method, trial) of ``cfg.eval``, resuming from ``out_dir``; rows in a fixed order."""
+    validate_eval(cfg)
+    keys = [TrialKey(t, d, m, i) for t, d in scenarios(cfg) for m in cfg.eval.methods
+            for i in range(int(cfg.eval.trials))]
+    done = load_done(out_dir, fingerprint(cfg))
+    todo = [k for k in keys if k not in done]
+    with open(out_dir / TRIALS_FILE, "a") as sink, \
+            tqdm(total=len(keys), initial=len(keys) - len(todo), unit="trial", desc="evaluating",
+                 disable=not progress) as bar:
+        def keep(key: TrialKey, row: dict) -> None:
+            done[key] = row
+            sink.write(json.dumps(row) + "\n")
+            sink.flush()
+            bar.update()
+
+        workers = min(int(cfg.eval.workers), len(todo))
+        if workers > 1:
+            with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
+                for key, row in pool.imap_unordered(_run_task, [(cfg, k) for k in todo]):
+                    keep(key, row)
+        else:
+            for k in todo:
+                keep(k, run_one(cfg, k))
+    return [done[k] for k in keys]
