@@ -59,10 +59,15 @@ def report(cfg: DictConfig, rows: list[dict], out_dir: Path) -> dict:
             "avg_improvement": improvements(pooled), "targets": paper_targets(rows), "dir": str(out_dir)}
 
 
-def evaluate(cfg: DictConfig, out_dir: Path, progress: bool = True) -> dict:
+def evaluate_rows(cfg: DictConfig, out_dir: Path, progress: bool = True) -> tuple[list[dict], dict]:
+    """The trial rows and the JSON-line summary of a full evaluation into ``out_dir``."""
     validate_world(cfg)
     rows = run_trials(cfg, out_dir, progress)
-    return report(cfg, rows, out_dir)
+    return rows, report(cfg, rows, out_dir)
+
+
+def evaluate(cfg: DictConfig, out_dir: Path, progress: bool = True) -> dict:
+    return evaluate_rows(cfg, out_dir, progress)[1]
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="evaluate")

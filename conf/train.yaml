@@ -27,3 +27,6 @@ hydra:
     chdir: false
   launcher:
     n_jobs: 2  # this machine's cores; each job also trains on CPU threads
+  callbacks:
+    sweep_summary:  # multirun: sweep_summary.csv/.md across the runs (cart.experiments.sweep_summary)
+      _target_: cart.experiments.sweep_summary.SweepSummary

@@ -144,3 +144,6 @@ def test_multirun_sweep_over_sequence_length_with_joblib(tmp_path):
     assert len(runs) == 2
     lengths = {torch.load(p, weights_only=True)["config"]["tss"]["seq_len"] for p in runs}
     assert lengths == {1, 2}
+    # the sweep-summary callback tabulated both runs, with the swept key as a column
+    table = (tmp_path / "sweep" / "sweep_summary.csv").read_text().splitlines()
+    assert len(table) == 3 and "tss.seq_len" in table[0] and "val/regret" in table[0]

@@ -251,7 +251,7 @@ class EvalConfig:
     difficulties: list[float] | None = None  # null = [difficulty]
     checkpoints: dict[str, str] = field(default_factory=dict)  # per-method model.pt (blind, vision_only); else ckpt
     seed_offset: int = 1_000_000  # trial seeds start here: disjoint from the training shards' seeds
-    max_decisions: int = 70  # 28 s per trial at 0.4 s
+    max_decisions: int = 100  # 40 s per trial at 0.4 s
     workers: int = 2
     conservative_alpha: float = 0.6
     distance_horizon: float = 10.0  # s, for "distance in a fixed time"

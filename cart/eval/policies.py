@@ -10,7 +10,8 @@ Each returns the library index it chose, or -1 for a command outside the library
 
 from __future__ import annotations
 
-from typing import Protocol
+from collections.abc import Callable
+from typing import NamedTuple, Protocol
 
 import numpy as np
 import torch
@@ -61,26 +62,44 @@ class Oracle:
         return float(alpha), float(dh), k
 
 
-def observation_batch(episode: Episode) -> dict[str, torch.Tensor]:
-    """The live S_v, S_m, S_p of an episode as a batch of one, as the DataModule yields them."""
-    obs = episode.observe()
+def observation_batch(obs: dict) -> dict[str, torch.Tensor]:
+    """An episode's live observation (S_v, S_m, S_p) as a batch of one, as the DataModule yields them."""
     rgb = torch.from_numpy(obs["rgb"].astype(np.float32) / 255.0)
     depth = torch.from_numpy(obs["depth"].astype(np.float32))[None]
     return {"rgbd": torch.cat([rgb, depth])[None], "height_scan": torch.from_numpy(obs["height_scan"])[None],
             "proprio": torch.from_numpy(obs["proprio"])[None]}
 
 
-class CartPolicy:
-    """TSS with a trained model: score the library, apply the first command of the best."""
+class Decision(NamedTuple):
+    """What a CART decision saw: the observation and both contexts (normal and blind)."""
 
-    def __init__(self, model: CARTModule, name: str = "cart") -> None:
-        self.model, self.name = model.eval(), name
+    observation: dict
+    context: np.ndarray  # S_hat = [c_t; z_p]
+    blind_context: np.ndarray  # [0; z_p]
+    blind: bool  # which of the two chose the command
+    index: int
+
+
+class CartPolicy:
+    """TSS with a trained model: score the library, apply the first command of the best.
+
+    ``on_decision`` (studies) receives a :class:`Decision` each time.
+    """
+
+    def __init__(self, model: CARTModule, name: str = "cart",
+                 on_decision: Callable[[Decision], None] | None = None) -> None:
+        self.model, self.name, self.on_decision = model.eval(), name, on_decision
 
     def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
-        batch = {k: v.to(self.model.device) for k, v in observation_batch(episode).items()}
+        obs = episode.observe()
+        batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
-            scores = self.model(batch, mask_exteroception=blind)[0]
-        k = int(torch.argmax(scores))
+            context = self.model.context(batch, mask_exteroception=blind)
+            k = int(torch.argmax(self.model.score(context)[0]))
+            if self.on_decision is not None:
+                other = self.model.context(batch, mask_exteroception=not blind)
+                normal, masked = (other, context) if blind else (context, other)
+                self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy(), blind, k))
         alpha, dh = self.model.sequences[k, 0].tolist()
         return float(alpha), float(dh), k
 

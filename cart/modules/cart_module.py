@@ -66,7 +66,11 @@ class CARTModule(L.LightningModule):
     def forward(self, batch: dict[str, torch.Tensor], mask_exteroception: torch.Tensor | bool | None = None
                 ) -> torch.Tensor:
         """Scores [B, K] of every library sequence (higher is better)."""
-        return self.scorer(self.context(batch, mask_exteroception), self.sequence_encoder(self.sequences))
+        return self.score(self.context(batch, mask_exteroception))
+
+    def score(self, context: torch.Tensor) -> torch.Tensor:
+        """Scores [B, K] of every library sequence given contexts S_hat [B, context_dim]."""
+        return self.scorer(context, self.sequence_encoder(self.sequences))
 
     # -- training ---------------------------------------------------------------------
     def _loss(self, scores: torch.Tensor, costs: torch.Tensor) -> torch.Tensor:

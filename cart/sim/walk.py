@@ -24,7 +24,9 @@ from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.video import FollowVideo
 
 
-def walk(cfg: DictConfig, out_dir: Path | None = None) -> dict:
+def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.0) -> dict:
+    """Metrics of one fixed-command walk; ``foot_offset_y`` injects the lateral stance-foot
+    offset dq (m) into the controller's foot targets (the dq-vibration study)."""
     validate_world(cfg)
     check_range(cfg, "duration", 0.0, strict_lo=True)
     check_range(cfg, "speed", 0.0)
@@ -37,6 +39,7 @@ def walk(cfg: DictConfig, out_dir: Path | None = None) -> dict:
     env = composer.Environment(task, time_limit=float(cfg.duration), random_state=np.random.RandomState(cfg.seed),
                                strip_singleton_obs_buffer_dim=True)
     step = env.reset()
+    task.controller.foot_offset_y = float(foot_offset_y)
     video = FollowVideo(env.physics.model.ptr, task.layout) if cfg.video else None
     action = np.array([cfg.alpha, cfg.dh])
     while not step.last():

@@ -9,7 +9,7 @@ terrains: null  # scenarios, e.g. [rough, boxes, slope_up, slope_down]; null: th
 difficulties: null  # e.g. [0.7, 0.8, 0.9]; null: [difficulty]
 checkpoints: {}  # per-method model.pt, e.g. {blind: PATH, vision_only: PATH}; other model methods use ckpt
 seed_offset: 1000000  # trial seeds start here: disjoint from the training shards' seeds
-max_decisions: 70  # 28 s per trial: enough to reach the goal 13 m ahead at 0.6 m/s
+max_decisions: 100  # 40 s per trial: the goal is 13 m ahead, 36 s away at alpha 0.6
 workers: 2
 conservative_alpha: 0.6
 distance_horizon: 10.0  # s, for "distance in a fixed time"

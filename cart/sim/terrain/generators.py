@@ -81,7 +81,8 @@ def _ramp_profile(nx: int, res: float, rise: float) -> np.ndarray:
 
 def slope_up(rng: np.random.Generator, ny: int, nx: int, res: float, difficulty: float,
              ranges: GeneratorRanges) -> np.ndarray:
-    angle = np.radians(lerp(ranges.slope_deg, difficulty))
+    # +-10 % per tile, so courses (and evaluation trials) on slopes differ by seed
+    angle = np.radians(lerp(ranges.slope_deg, difficulty) * rng.uniform(0.9, 1.1))
     rise = np.tan(angle) * 0.6 * (nx - 1) * res
     return np.broadcast_to(_ramp_profile(nx, res, rise), (ny, nx)).copy()
 

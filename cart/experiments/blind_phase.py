@@ -1,0 +1,167 @@
+"""Paper Fig. 4: CART under exteroceptive dropout.
+
+``python -m cart.experiments.blind_phase ckpt=PATH``: over ``study.sequences`` courses,
+alternating normal and blind intervals. The baseline is the low-level controller alone
+(nominal command; our controller is blind by construction, so masking changes only its
+exteroceptive features, the height scan, used for the embedding comparison).
+Baseline+CART masks c_t during blind intervals and selects from S_blind = [0; z_p].
+Writes runs.csv, blind_metrics.png (CART / baseline per run), velocity_profile.png
+(blind intervals shaded), context_tsne.png and summary.md with the centroid-shift ratio.
+"""
+
+# ruff: noqa: I001  (cart before mujoco)
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from omegaconf import DictConfig, OmegaConf  # noqa: E402
+
+from cart.errors import ConfigError  # noqa: E402
+from cart.experiments import run_study  # noqa: E402
+from cart.experiments.common import markdown_table, parallel_map, write_csv  # noqa: E402
+from cart.experiments.embedding import centroid_shift, tsne  # noqa: E402
+
+METRICS = ("angular_rate_var", "slip", "time")
+
+
+def blind_schedule(normal: int, blind: int, n: int) -> list[bool]:
+    """Alternating intervals, normal first: [F]*normal + [T]*blind + ..."""
+    return [(i % (normal + blind)) >= normal for i in range(n)]
+
+
+def _sequence(args: tuple[DictConfig, int]) -> dict:
+    from cart.data.collect import EpisodeSeeds
+    from cart.eval.closed_loop import run_trial
+    from cart.eval.policies import CartPolicy, FixedCommand
+    from cart.eval.runner import load_checkpoint
+    from cart.tss import build_library
+
+    cfg, i = args
+    s = cfg.study
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    schedule = blind_schedule(int(s.normal_decisions), int(s.blind_decisions), int(s.max_decisions))
+    seed = int(s.seed_offset) + i
+    decisions: list = []
+    runs = {}
+    for method, policy in (("baseline", FixedCommand("baseline", 1.0, 0.0)),
+                           ("baseline+cart", CartPolicy(load_checkpoint(cfg.ckpt), "baseline+cart",
+                                                        on_decision=decisions.append))):
+        seeds = EpisodeSeeds(seed, float(cfg.difficulty), np.random.default_rng(seed))
+        runs[method] = run_trial(cfg, library, policy, seeds, int(s.max_decisions), blind_schedule=schedule,
+                                 warmup=int(cfg.data.warmup_decisions))
+    # The baseline's exteroceptive features: its height scan (zeroed when masked) and proprio.
+    feats = [np.concatenate([d.observation["height_scan"], d.observation["proprio"][-1]]) for d in decisions]
+    blind_feats = [np.concatenate([np.zeros_like(d.observation["height_scan"]), d.observation["proprio"][-1]])
+                   for d in decisions]
+    return {"sequence": i, "runs": runs, "physical": [str(d.observation["physical"]) for d in decisions],
+            "cart": np.array([d.context for d in decisions]),
+            "cart_blind": np.array([d.blind_context for d in decisions]),
+            "baseline": np.array(feats), "baseline_blind": np.array(blind_feats)}
+
+
+def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: list[str]) -> None:
+    n = len(results)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 1.6 * n + 0.6), sharex=True, squeeze=False)
+    for ax, r in zip(axes[:, 0], results, strict=True):
+        run = r["runs"]["baseline+cart"]
+        t = np.arange(len(run["alpha_profile"])) * dt
+        for j, blind in enumerate(run["blind_profile"]):
+            if blind:
+                ax.axvspan(j * dt, (j + 1) * dt, color="0.85", lw=0)
+        ax.step(t, run["alpha_profile"], where="post")
+        ax.set_ylabel(f"seq {r['sequence']}\nalpha")
+    axes[-1, 0].set_xlabel("time (s); grey: exteroception masked")
+    fig.suptitle("CART velocity scale during blind-phase runs")
+    fig.tight_layout()
+    fig.savefig(out / "velocity_profile.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    width = 0.8 / len(METRICS)
+    for j, key in enumerate(METRICS):
+        ratios = [r["runs"]["baseline+cart"][key] / r["runs"]["baseline"][key] for r in results]
+        ax.bar(np.arange(n) + (j - 1) * width, ratios, width, label=key)
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xticks(range(n), [f"seq {r['sequence']}" for r in results])
+    ax.set_ylabel("Baseline+CART / Baseline")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "blind_metrics.png", dpi=120)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, len(tsne_views), figsize=(5.2 * len(tsne_views), 4.2), squeeze=False)
+    for ax, (title, (emb, labels, blind)) in zip(axes[0], tsne_views.items(), strict=True):
+        for c in np.unique(labels):
+            for is_blind, marker in ((False, "o"), (True, "x")):
+                sel = (labels == c) & (blind == is_blind)
+                ax.scatter(emb[sel, 0], emb[sel, 1], s=12, marker=marker, color=f"C{int(c) % 10}",
+                           label=f"{names[int(c)]} {'blind' if is_blind else 'normal'}")
+        ax.set_title(title)
+    axes[0][-1].legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out / "context_tsne.png", dpi=120)
+    plt.close(fig)
+
+
+def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+    from cart.eval.runner import load_checkpoint
+
+    s = cfg.study
+    if not cfg.ckpt:
+        raise ConfigError("ckpt: required (a CART model.pt, e.g. from python train.py experiment=go2_mixed)")
+    load_checkpoint(cfg.ckpt)
+    if s.sequences < 1 or s.normal_decisions < 1 or s.blind_decisions < 1 or s.max_decisions < 2:
+        raise ConfigError("study.sequences, normal_decisions, blind_decisions must be >= 1, max_decisions >= 2")
+    results = parallel_map(_sequence, [(cfg, i) for i in range(int(s.sequences))], int(s.workers),
+                           "blind-phase runs", progress)
+    rows = [{"sequence": r["sequence"], "method": m, **{k: v for k, v in run.items() if not isinstance(v, list)}}
+            for r in results for m, run in r["runs"].items()]
+    write_csv(out / "runs.csv", rows)
+    names, labels = np.unique(np.concatenate([r["physical"] for r in results]), return_inverse=True)
+    names = [str(n) for n in names]
+    views, shifts = {}, {}
+    for key, title in (("cart", "CART context S_hat"), ("baseline", "Baseline exteroceptive features")):
+        normal = np.concatenate([r[key] for r in results])
+        blind = np.concatenate([r[f"{key}_blind"] for r in results])
+        both = np.concatenate([normal, blind])
+        flags = np.r_[np.zeros(len(normal), bool), np.ones(len(blind), bool)]
+        emb = tsne(both, float(s.perplexity), int(cfg.seed))
+        views[title] = (emb, np.r_[labels, labels], flags)
+        shifts[key] = {"feature_space": centroid_shift(normal, blind, labels),
+                       "tsne_space": centroid_shift(emb[~flags], emb[flags], labels)}
+    _plots(out, results, float(cfg.tss.decision_dt), views, names)
+    better = {k: sum(r["runs"]["baseline+cart"][k] < r["runs"]["baseline"][k] for r in results)
+              for k in METRICS}
+    time_ratio = float(np.mean([r["runs"]["baseline+cart"]["time"] / r["runs"]["baseline"]["time"] for r in results]))
+    table = [[r["sequence"], *(r["runs"][m][k] for k in METRICS for m in ("baseline", "baseline+cart")),
+              r["runs"]["baseline"]["fell"], r["runs"]["baseline+cart"]["fell"]] for r in results]
+    lines = ["# Blind phase (paper Fig. 4)", "",
+             f"{cfg.robot.name} on {cfg.terrain.name} (difficulty {cfg.difficulty}), {len(results)} sequences, "
+             f"{s.normal_decisions} normal / {s.blind_decisions} blind decisions alternating.", "",
+             f"Baseline+CART lowers body vibration (angular-rate variance) in {better['angular_rate_var']} of "
+             f"{len(results)} runs and stance slip in {better['slip']} of {len(results)} (paper: 4 of 5 and 3 of 5); "
+             f"traversal time ratio {time_ratio:.3f}.", "",
+             *markdown_table(["seq", *(f"{k} {m}" for k in METRICS for m in ("base", "cart")), "base fell",
+                              "cart fell"], table), "",
+             "## Context embeddings: normal against blind", "",
+             "Centroid shift = mean over terrains of |normal centroid - blind centroid|, divided by the mean "
+             "distance between terrains' normal centroids (lower: blind samples stay with their terrain).", "",
+             *markdown_table(["features", "shift ratio (feature space)", "shift ratio (t-SNE space)"],
+                             [[k, v["feature_space"], v["tsne_space"]] for k, v in shifts.items()]), ""]
+    (out / "summary.md").write_text("\n".join(lines))
+    return {"dir": str(out), "runs": len(results), "vibration_reduced": better["angular_rate_var"],
+            "slip_reduced": better["slip"], "time_ratio": time_ratio,
+            "shift_ratio": {k: v["feature_space"] for k, v in shifts.items()}}
+
+
+def main() -> None:
+    run_study("blind_phase", run)
+
+
+if __name__ == "__main__":
+    main()

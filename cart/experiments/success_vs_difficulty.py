@@ -1,0 +1,51 @@
+"""Paper Fig. 5: success rate per method against difficulty on box, rough, slope up, slope down.
+
+``python -m cart.experiments.success_vs_difficulty ckpt=PATH``: the closed-loop
+evaluation (cart.evaluate) over ``eval.terrains x eval.difficulties``; adds
+success_by_difficulty.csv and a success table per terrain to summary.md.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from cart.eval.report import summarise
+from cart.evaluate import evaluate_rows
+from cart.experiments import run_study
+from cart.experiments.common import markdown_table, require_list, write_csv
+
+
+def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+    terrains = require_list(cfg.eval.terrains, "eval.terrains")
+    require_list(cfg.eval.difficulties, "eval.difficulties", 0.0)
+    rows, result = evaluate_rows(cfg, out, progress)
+    table = []
+    for terrain in terrains:
+        for d in sorted({float(r["difficulty"]) for r in rows}):
+            group = [r for r in rows if r["terrain"] == terrain and float(r["difficulty"]) == d]
+            for m, s in summarise(group, n_boot=int(cfg.eval.bootstrap)).items():
+                table.append({"terrain": terrain, "difficulty": d, "method": m, "trials": s["trials"],
+                              "success_rate": s["success_rate"], "ci_low": s["success_ci"][0],
+                              "ci_high": s["success_ci"][1]})
+    write_csv(out / "success_by_difficulty.csv", table)
+    methods = list(dict.fromkeys(t["method"] for t in table))
+    lines = ["", "## Success rate against difficulty (paper Fig. 5; success_vs_difficulty.png)", ""]
+    for terrain in terrains:
+        diffs = sorted({t["difficulty"] for t in table if t["terrain"] == terrain})
+        cells = [[m, *(next(t["success_rate"] for t in table if t["terrain"] == terrain and t["method"] == m
+                             and t["difficulty"] == d) for d in diffs)] for m in methods]
+        lines += [f"### {terrain}", "", *markdown_table(["method", *(f"d={d:g}" for d in diffs)], cells), ""]
+    with open(out / "summary.md", "a") as f:
+        f.write("\n".join(lines))
+    return {"dir": str(out), "success_rate": {m: s["success_rate"] for m, s in result["methods"].items()},
+            "targets": result["targets"]}
+
+
+def main() -> None:
+    run_study("success_vs_difficulty", run)
+
+
+if __name__ == "__main__":
+    main()

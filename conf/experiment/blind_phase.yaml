@@ -1,0 +1,22 @@
+# @package _global_
+# Paper Fig. 4: Go2 over five terrain sequences with alternating normal and blind
+# intervals (exteroception masked). Baseline (nominal) against Baseline+CART.
+# python -m cart.experiments.blind_phase ckpt=<python train.py experiment=go2_mixed>/model.pt
+defaults:
+  - override /robot: go2
+  - override /terrain: mixed
+
+terrain:
+  kinds: [flat, rough, boxes, slope_up, slope_down]
+task:
+  speed: 0.4
+difficulty: 0.3
+study:
+  name: blind_phase
+  sequences: 5  # terrain sequences (course seeds seed_offset + i)
+  seed_offset: 3000000
+  normal_decisions: 5  # 2 s with exteroception, then
+  blind_decisions: 5  # 2 s with it masked, alternating
+  max_decisions: 45  # 18 s per run
+  perplexity: 20.0  # t-SNE
+  workers: 2

@@ -1,0 +1,18 @@
+# @package _global_
+# Paper Fig. 1, the visual-texture paradox: a course of true snow, true grass and grass
+# that looks like snow. Context centroids of snow and grass from labelled runs; along a
+# traversal, which centroid the context is nearest to, and when it switches on the
+# paradox tile. python -m cart.experiments.snow_grass ckpt=<python train.py experiment=anymal_snow_grass>/model.pt
+defaults:
+  - override /robot: anymal
+  - override /terrain: snow_grass
+
+difficulty: 0.0
+study:
+  name: snow_grass
+  calibration_runs: 2  # runs per pure surface (true snow, true grass) for the centroids
+  calibration_decisions: 25
+  traversals: 2  # runs over the snow / grass / snow-looking-grass course
+  traversal_decisions: 45
+  seed_offset: 4000000
+  workers: 2
