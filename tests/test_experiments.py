@@ -68,7 +68,8 @@ def test_blind_phase_compares_runs_and_embeddings(tmp_path):
     ckpt = untrained_checkpoint(tmp_path, "experiment=blind_phase")
     out = last_json(study("blind_phase", tmp_path, f"ckpt={ckpt}", "study.sequences=2", "study.normal_decisions=2",
                           "study.blind_decisions=2", "study.max_decisions=8", "study.perplexity=3"))
-    assert out["runs"] == 2 and 0 <= out["vibration_reduced"] <= 2 and out["time_ratio"] > 0
+    assert out["runs"] == 2 and 0 <= out["vibration_reduced"] <= 2 and 0 <= out["slip_reduced"] <= 2
+    assert out["both_finished"] == 0 and out["time_ratio"] is None  # 3 s runs: nobody reaches the goal
     assert set(out["shift_ratio"]) == {"cart", "baseline"}
     assert len(rows(tmp_path / "out" / "runs.csv")) == 4
     for name in ("velocity_profile.png", "blind_metrics.png", "context_tsne.png", "summary.md"):
@@ -95,6 +96,8 @@ def test_unknown_study_missing_checkpoint_and_empty_sweep_are_clear_errors(tmp_p
     assert missing.returncode != 0 and "ckpt" in missing.stderr and "Traceback" not in missing.stderr
     gone = study("snow_grass", tmp_path, "ckpt=/nonexistent/model.pt")
     assert gone.returncode != 0 and "ckpt" in gone.stderr and "Traceback" not in gone.stderr
+    no_offsets = study("dq_vibration", tmp_path, "study.offsets=[]")
+    assert no_offsets.returncode != 0 and "study.offsets" in no_offsets.stderr and "Traceback" not in no_offsets.stderr
     (tmp_path / "sweep").mkdir()
     with pytest.raises(ConfigError, match="no finished runs"):
         collect(tmp_path / "sweep")

@@ -26,7 +26,9 @@ from cart.experiments import run_study  # noqa: E402
 from cart.experiments.common import markdown_table, parallel_map, write_csv  # noqa: E402
 from cart.experiments.embedding import centroid_shift, tsne  # noqa: E402
 
-METRICS = ("angular_rate_var", "slip", "time")
+# per run: body vibration, stance slip per second and forward speed (runs that fall end
+# early, so totals and durations would not compare)
+METRICS = ("angular_rate_var", "slip_rate", "speed")
 
 
 def blind_schedule(normal: int, blind: int, n: int) -> list[bool]:
@@ -52,8 +54,10 @@ def _sequence(args: tuple[DictConfig, int]) -> dict:
                            ("baseline+cart", CartPolicy(load_checkpoint(cfg.ckpt), "baseline+cart",
                                                         on_decision=decisions.append))):
         seeds = EpisodeSeeds(seed, float(cfg.difficulty), np.random.default_rng(seed))
-        runs[method] = run_trial(cfg, library, policy, seeds, int(s.max_decisions), blind_schedule=schedule,
-                                 warmup=int(cfg.data.warmup_decisions))
+        row = run_trial(cfg, library, policy, seeds, int(s.max_decisions), blind_schedule=schedule,
+                        warmup=int(cfg.data.warmup_decisions))
+        row.update(slip_rate=row["slip"] / row["time"], speed=row["distance"] / row["time"])
+        runs[method] = row
     # The baseline's exteroceptive features: its height scan (zeroed when masked) and proprio.
     feats = [np.concatenate([d.observation["height_scan"], d.observation["proprio"][-1]]) for d in decisions]
     blind_feats = [np.concatenate([np.zeros_like(d.observation["height_scan"]), d.observation["proprio"][-1]])
@@ -94,7 +98,7 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
     fig.savefig(out / "blind_metrics.png", dpi=120)
     plt.close(fig)
 
-    fig, axes = plt.subplots(1, len(tsne_views), figsize=(5.2 * len(tsne_views), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(tsne_views), figsize=(5.2 * len(tsne_views), 4.8), squeeze=False)
     for ax, (title, (emb, labels, blind)) in zip(axes[0], tsne_views.items(), strict=True):
         for c in np.unique(labels):
             for is_blind, marker in ((False, "o"), (True, "x")):
@@ -102,8 +106,9 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
                 ax.scatter(emb[sel, 0], emb[sel, 1], s=12, marker=marker, color=f"C{int(c) % 10}",
                            label=f"{names[int(c)]} {'blind' if is_blind else 'normal'}")
         ax.set_title(title)
-    axes[0][-1].legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=6, fontsize=7)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     fig.savefig(out / "context_tsne.png", dpi=120)
     plt.close(fig)
 
@@ -136,18 +141,24 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
                        "tsne_space": centroid_shift(emb[~flags], emb[flags], labels)}
     _plots(out, results, float(cfg.tss.decision_dt), views, names)
     better = {k: sum(r["runs"]["baseline+cart"][k] < r["runs"]["baseline"][k] for r in results)
-              for k in METRICS}
-    time_ratio = float(np.mean([r["runs"]["baseline+cart"]["time"] / r["runs"]["baseline"]["time"] for r in results]))
-    table = [[r["sequence"], *(r["runs"][m][k] for k in METRICS for m in ("baseline", "baseline+cart")),
+              for k in ("angular_rate_var", "slip_rate")}
+    falls = {m: sum(bool(r["runs"][m]["fell"]) for r in results) for m in ("baseline", "baseline+cart")}
+    both = [r for r in results if r["runs"]["baseline"]["success"] and r["runs"]["baseline+cart"]["success"]]
+    time_ratio = float(np.mean([r["runs"]["baseline+cart"]["completion_time"] / r["runs"]["baseline"]["completion_time"]
+                                for r in both])) if both else float("nan")
+    table = [[r["sequence"], *(r["runs"][m][k] for k in (*METRICS, "completion_time")
+                               for m in ("baseline", "baseline+cart")),
               r["runs"]["baseline"]["fell"], r["runs"]["baseline+cart"]["fell"]] for r in results]
     lines = ["# Blind phase (paper Fig. 4)", "",
              f"{cfg.robot.name} on {cfg.terrain.name} (difficulty {cfg.difficulty}), {len(results)} sequences, "
              f"{s.normal_decisions} normal / {s.blind_decisions} blind decisions alternating.", "",
              f"Baseline+CART lowers body vibration (angular-rate variance) in {better['angular_rate_var']} of "
-             f"{len(results)} runs and stance slip in {better['slip']} of {len(results)} (paper: 4 of 5 and 3 of 5); "
-             f"traversal time ratio {time_ratio:.3f}.", "",
-             *markdown_table(["seq", *(f"{k} {m}" for k in METRICS for m in ("base", "cart")), "base fell",
-                              "cart fell"], table), "",
+             f"{len(results)} runs and stance slip (per second) in {better['slip_rate']} of {len(results)} (paper: "
+             f"4 of 5 and 3 of 5); completion-time ratio {time_ratio:.3f} over the {len(both)} sequences both "
+             f"finished. Falls: baseline {falls['baseline']} of {len(results)}, Baseline+CART "
+             f"{falls['baseline+cart']} of {len(results)}.", "",
+             *markdown_table(["seq", *(f"{k} {m}" for k in (*METRICS, "completion_time") for m in ("base", "cart")),
+                              "base fell", "cart fell"], table), "",
              "## Context embeddings: normal against blind", "",
              "Centroid shift = mean over terrains of |normal centroid - blind centroid|, divided by the mean "
              "distance between terrains' normal centroids (lower: blind samples stay with their terrain).", "",
@@ -155,7 +166,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
                              [[k, v["feature_space"], v["tsne_space"]] for k, v in shifts.items()]), ""]
     (out / "summary.md").write_text("\n".join(lines))
     return {"dir": str(out), "runs": len(results), "vibration_reduced": better["angular_rate_var"],
-            "slip_reduced": better["slip"], "time_ratio": time_ratio,
+            "slip_reduced": better["slip_rate"], "time_ratio": time_ratio, "both_finished": len(both), "falls": falls,
             "shift_ratio": {k: v["feature_space"] for k, v in shifts.items()}}
 
 

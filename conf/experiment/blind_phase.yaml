@@ -10,13 +10,13 @@ terrain:
   kinds: [flat, rough, boxes, slope_up, slope_down]
 task:
   speed: 0.4
-difficulty: 0.3
+difficulty: 0.2
 study:
   name: blind_phase
   sequences: 5  # terrain sequences (course seeds seed_offset + i)
   seed_offset: 3000000
   normal_decisions: 5  # 2 s with exteroception, then
   blind_decisions: 5  # 2 s with it masked, alternating
-  max_decisions: 45  # 18 s per run
+  max_decisions: 110  # 44 s: time to reach the goal 16 m ahead at 0.4 m/s
   perplexity: 20.0  # t-SNE
   workers: 2

@@ -10,6 +10,6 @@ study:
   name: dq_vibration
   speeds: [0.2, 0.4, 0.6, 0.8]  # m/s, v_ref with alpha = 1, dh = 0
   offsets: [0.0, 0.01, 0.02, 0.03, 0.04]  # m, amplitude of the lateral stance-foot offset dq
-  seeds: 2  # terrain seeds per (speed, dq)
-  duration: 6.0  # s per walk
+  seeds: 3  # terrain seeds per (speed, dq)
+  duration: 8.0  # s per walk
   workers: 2

@@ -13,3 +13,5 @@ data:
   num_samples: 1024
   difficulty_range: [0.0, 0.4]
 tags: [go2, mixed]
+eval:
+  difficulties: [0.4]  # the end-of-training evaluation: at 0.8 every method falls on this course
