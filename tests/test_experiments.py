@@ -92,6 +92,8 @@ def test_unknown_study_missing_checkpoint_and_empty_sweep_are_clear_errors(tmp_p
     bad = subprocess.run([sys.executable, "-m", "cart.experiments", "teleport"], cwd=ROOT, capture_output=True,
                          text=True, timeout=120)
     assert bad.returncode == 2 and "allowed: dq_vibration" in bad.stderr
+    scale = study("dq_vibration", tmp_path, "experiment=papr")
+    assert scale.returncode == 2 and "experiment: unknown 'papr'" in scale.stderr and "paper" in scale.stderr
     missing = study("blind_phase", tmp_path)
     assert missing.returncode != 0 and "ckpt" in missing.stderr and "Traceback" not in missing.stderr
     gone = study("snow_grass", tmp_path, "ckpt=/nonexistent/model.pt")

@@ -12,7 +12,7 @@ study:
   name: snow_grass
   calibration_runs: 2  # runs per pure surface (true snow, true grass) for the centroids
   calibration_decisions: 25
-  traversals: 2  # runs over the snow / grass / snow-looking-grass course
-  traversal_decisions: 45
+  traversals: 3  # runs over the snow / grass / snow-looking-grass course
+  traversal_decisions: 60  # 24 s: both paradox tiles (6-8 m and 12-14 m) at 0.6 m/s
   seed_offset: 4000000
   workers: 2
