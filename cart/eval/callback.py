@@ -52,6 +52,8 @@ class ClosedLoopEvaluation(L.Callback):
             self.evaluate(trainer, pl_module, "closed_loop_final")
 
     def evaluate(self, trainer: L.Trainer, pl_module: L.LightningModule, prefix: str) -> dict:
+        if trainer.global_rank != 0:  # under DDP one process drives; the others would repeat it
+            return {}
         if self.world is None:
             raise ConfigError("callbacks.closed_loop: no world config bound (train.py calls bind_world(cfg))")
         cfg = self.world.copy()
