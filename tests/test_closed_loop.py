@@ -106,6 +106,26 @@ def test_scenarios_resume_and_refuse_a_foreign_directory(tmp_path):
     assert (out / "results.csv").read_text() == csv_first
 
 
+def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):
+    cfg, library, _ = _setup()
+    subset = OmegaConf.masked_copy(cfg, ["model", "tss", "seed", "robot"])
+    first, second = tmp_path / "a.pt", tmp_path / "b.pt"
+    save_model(first, build_model(cfg, library), subset, {})
+    model = build_model(cfg, library)
+    torch.nn.init.constant_(next(model.scorer.parameters()), 0.5)  # other bytes, other choices
+    save_model(second, model, subset, {})
+    grid = ["eval.methods=[nominal,cart]", "eval.trials=1", "eval.max_decisions=2"]
+    assert _evaluate(tmp_path, *grid, f"ckpt={first}").returncode == 0
+    result = _evaluate(tmp_path, *grid, f"ckpt={second}")
+    assert result.returncode == 0, result.stderr[-3000:]
+    lines = [json.loads(line) for line in (tmp_path / "eval" / "trials.jsonl").read_text().splitlines()]
+    assert sorted(e["row"]["method"] for e in lines) == ["cart", "cart", "nominal"]  # nominal ran once
+    carts = [e["model"] for e in lines if e["row"]["method"] == "cart"]
+    assert len(set(carts)) == 2 and lines[-1]["row"]["method"] == "cart"
+    assert [e["model"] for e in lines if e["row"]["method"] == "nominal"] == [None]
+    assert (tmp_path / "eval" / "results.csv").read_text().count("\n") == 3
+
+
 def test_paper_targets_on_a_hand_example():
     def row(method, terrain, success, rate_var, cost, time=10.0):
         return {"method": method, "terrain": terrain, "difficulty": 0.8, "success": success, "fell": not success,

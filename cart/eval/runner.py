@@ -4,7 +4,8 @@ A scenario is (terrain, difficulty). Trial ``i`` of every method and scenario us
 ``eval.seed_offset + i`` (disjoint from the training shards), so methods drive the same
 courses. Each finished trial is appended to ``trials.jsonl`` at once; a rerun into the
 same directory skips what is there, so an interrupted evaluation resumes and the rows
-are the same whatever the worker count or order.
+are the same whatever the worker count or order; a rerun with another checkpoint reruns
+only the model-based methods (each line records the checkpoint's sha256).
 """
 
 from __future__ import annotations
@@ -138,26 +139,32 @@ def _run_task(args: tuple[DictConfig, TrialKey]) -> tuple[TrialKey, dict]:
 
 
 def fingerprint(cfg: DictConfig) -> str:
-    """What makes a trial's result: the config minus the trial selection, plus model bytes."""
+    """What makes a model-free trial's result: the config minus the trial selection."""
     spec = OmegaConf.to_container(cfg, resolve=True)
     for k in _SELECTION_KEYS:
         spec["eval"].pop(k, None)
     spec.pop("ckpt", None)
-    models = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest()
-              for m in cfg.eval.methods if m in MODEL_BASED}
-    return hashlib.sha256(json.dumps([spec, models], sort_keys=True).encode()).hexdigest()
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
+
+
+def model_digests(cfg: DictConfig) -> dict[str, str]:
+    """sha256 of each model-based method's checkpoint: its trials are only reused for the same bytes."""
+    return {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest()
+            for m in cfg.eval.methods if m in MODEL_BASED}
 
 
 def _key_of(row: dict) -> TrialKey:
     return TrialKey(row["terrain"], float(row["difficulty"]), row["method"], int(row["trial"]))
 
 
-def load_done(out_dir: Path, digest: str) -> dict[TrialKey, dict]:
-    """Finished trials of this config in ``out_dir``; a foreign evaluation there is refused."""
+def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
+    """Finished trials of this config in ``out_dir`` (model-based ones only for the same
+    checkpoint bytes, so a new model reuses the baselines' trials); another config's
+    evaluation there is refused."""
     fp = out_dir / FINGERPRINT_FILE
     if fp.exists():
         if json.loads(fp.read_text()).get("fingerprint") != digest:
-            raise ConfigError(f"hydra.run.dir: {out_dir} holds an evaluation of another config or model; "
+            raise ConfigError(f"hydra.run.dir: {out_dir} holds an evaluation of another config; "
                               "use a new directory (nothing there was changed)")
     else:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -167,10 +174,12 @@ def load_done(out_dir: Path, digest: str) -> dict[TrialKey, dict]:
     if path.exists():
         for line in path.read_text().splitlines():
             try:
-                row = json.loads(line)
+                entry = json.loads(line)
             except json.JSONDecodeError:
                 continue  # a line cut short by a kill: that trial runs again
-            done[_key_of(row)] = row
+            row = entry["row"]
+            if entry.get("model") == models.get(row["method"]):
+                done[_key_of(row)] = row
     return done
 
 
@@ -179,14 +188,15 @@ def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[di
     validate_eval(cfg)
     keys = [TrialKey(t, d, m, i) for t, d in scenarios(cfg) for m in cfg.eval.methods
             for i in range(int(cfg.eval.trials))]
-    done = load_done(out_dir, fingerprint(cfg))
+    models = model_digests(cfg)
+    done = load_done(out_dir, fingerprint(cfg), models)
     todo = [k for k in keys if k not in done]
     with open(out_dir / TRIALS_FILE, "a") as sink, \
             tqdm(total=len(keys), initial=len(keys) - len(todo), unit="trial", desc="evaluating",
                  disable=not progress) as bar:
         def keep(key: TrialKey, row: dict) -> None:
             done[key] = row
-            sink.write(json.dumps(row) + "\n")
+            sink.write(json.dumps({"model": models.get(key.method), "row": row}) + "\n")
             sink.flush()
             bar.update()
 
