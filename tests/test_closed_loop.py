@@ -126,6 +126,15 @@ def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):
     assert (tmp_path / "eval" / "results.csv").read_text().count("\n") == 3
 
 
+def test_blind_takes_its_own_checkpoint(tmp_path):
+    cfg, library, _ = _setup("ablation=blind")
+    ckpt = tmp_path / "blind.pt"
+    save_model(ckpt, build_model(cfg, library), OmegaConf.masked_copy(cfg, ["model", "tss", "seed", "robot"]), {})
+    out = json.loads(_evaluate(tmp_path, "eval.methods=[nominal,blind]", "eval.trials=1", "eval.max_decisions=2",
+                               f"eval.checkpoints.blind={ckpt}").stdout.strip().splitlines()[-1])
+    assert set(out["methods"]) == {"nominal", "blind"}
+
+
 def test_paper_targets_on_a_hand_example():
     def row(method, terrain, success, rate_var, cost, time=10.0):
         return {"method": method, "terrain": terrain, "difficulty": 0.8, "success": success, "fell": not success,

@@ -249,7 +249,8 @@ class EvalConfig:
     methods: list[str] = field(default_factory=lambda: ["nominal", "conservative", "random", "oracle", "cart"])
     terrains: list[str] | None = None  # scenarios: conf/terrain names; null = the run's terrain
     difficulties: list[float] | None = None  # null = [difficulty]
-    checkpoints: dict[str, str] = field(default_factory=dict)  # per-method model.pt (blind, vision_only); else ckpt
+    # per-method model.pt for blind / vision_only (null: ckpt)
+    checkpoints: dict[str, str | None] = field(default_factory=lambda: {"blind": None, "vision_only": None})
     seed_offset: int = 1_000_000  # trial seeds start here: disjoint from the training shards' seeds
     max_decisions: int = 100  # 40 s per trial at 0.4 s
     workers: int = 2

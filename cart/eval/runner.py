@@ -72,8 +72,8 @@ def validate_eval(cfg: DictConfig) -> None:
     for m in cfg.eval.methods:
         if m not in MODEL_FREE + MODEL_BASED:
             raise ConfigError(f"eval.methods: unknown method {m!r}; allowed: {allowed}")
-    for m in cfg.eval.checkpoints or {}:
-        if m not in MODEL_BASED:
+    for m, path in (cfg.eval.checkpoints or {}).items():
+        if path and m not in MODEL_BASED:
             raise ConfigError(f"eval.checkpoints: {m!r} is not a model-based method; allowed: {', '.join(MODEL_BASED)}")
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")

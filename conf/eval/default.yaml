@@ -7,7 +7,9 @@ trials: 20  # per method and scenario
 methods: [nominal, conservative, random, oracle, cart]
 terrains: null  # scenarios, e.g. [rough, boxes, slope_up, slope_down]; null: the run's terrain
 difficulties: null  # e.g. [0.7, 0.8, 0.9]; null: [difficulty]
-checkpoints: {}  # per-method model.pt, e.g. {blind: PATH, vision_only: PATH}; other model methods use ckpt
+checkpoints:  # per-method model.pt (ablation=blind / ablation=no_proprio runs); null: ckpt
+  blind: null
+  vision_only: null
 seed_offset: 1000000  # trial seeds start here: disjoint from the training shards' seeds
 max_decisions: 100  # 40 s per trial: the goal is 13 m ahead, 36 s away at alpha 0.6
 workers: 2
