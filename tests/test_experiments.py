@@ -6,6 +6,7 @@ import csv
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from conftest import ROOT, compose
@@ -115,3 +116,12 @@ def test_paper_scale_composes_for_training_and_studies():
     cfg = compose("study", "experiment=[success_vs_difficulty,paper]")
     assert cfg.study.name == "success_vs_difficulty" and cfg.eval.trials == 100
     assert list(cfg.eval.terrains) == ["boxes", "rough", "slope_up", "slope_down"]
+
+
+def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "cart.experiments", "dq_vibration", "study.speeds=[0.4]",
+                             "study.offsets=[0.0]", "study.seeds=1", "study.duration=0.5", "study.workers=1"],
+                            cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    out = last_json(result)
+    assert (tmp_path / "outputs" / "experiments" / "dq_vibration") in Path(out["dir"]).parents
+    assert (Path(out["dir"]) / "runs.csv").exists()

@@ -40,13 +40,15 @@ def run_study(name: str, body: Callable[[DictConfig, Path], dict]) -> None:
     from cart.errors import report_errors
     from cart.eval.jsonsafe import json_safe
 
-    sys.argv = [sys.argv[0], *_select_experiment(name, sys.argv[1:])]
-    chosen = sys.argv[-1].split("=", 1)[1].strip("[]").split(",")
+    selected = _select_experiment(name, sys.argv[1:])
+    chosen = selected[-1].split("=", 1)[1].strip("[]").split(",")
     unknown = [c for c in chosen if c not in group_options("experiment")]
     if unknown:
         print(f"error: experiment: unknown {unknown[0]!r}; allowed: {', '.join(group_options('experiment'))}",
               file=sys.stderr)
         sys.exit(2)
+    # the job (and its run directory, outputs/experiments/<name>/...) is named after the study
+    sys.argv = [sys.argv[0], f"hydra.job.name={name}", *selected]
 
     @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="study")
     @report_errors

@@ -14,9 +14,7 @@ def main() -> None:
         print(f"error: experiment name: unknown study {given}; allowed: {', '.join(STUDIES)}", file=sys.stderr)
         sys.exit(2)
     name = sys.argv.pop(1)
-    module = importlib.import_module(f"cart.experiments.{name}")
-    sys.argv[0] = module.__file__  # Hydra names the job (and its run directory) after this file
-    module.main()
+    importlib.import_module(f"cart.experiments.{name}").main()
 
 
 if __name__ == "__main__":
