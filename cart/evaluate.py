@@ -6,7 +6,6 @@ directory and prints one JSON line."""
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from cart.eval.report import (
     plot_rate_variance,
     plot_success_vs_difficulty,
     summarise,
+    write_csv,
     write_markdown,
 )
 from cart.eval.runner import run_trials, scenarios
@@ -34,11 +34,7 @@ PROFILE_KEYS = ("alpha_profile", "dh_profile", "blind_profile")
 
 
 def write_results(out_dir: Path, rows: list[dict]) -> None:
-    scalar = [k for k, v in rows[0].items() if not isinstance(v, list)]
-    with open(out_dir / "results.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=scalar)
-        writer.writeheader()
-        writer.writerows({k: r[k] for k in scalar} for r in rows)
+    write_csv(out_dir / "results.csv", rows)
     (out_dir / "profiles.json").write_text(json.dumps(
         [{k: r[k] for k in ("terrain", "difficulty", "method", "trial", *PROFILE_KEYS) if k in r} for r in rows]))
 

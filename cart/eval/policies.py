@@ -76,8 +76,6 @@ class Decision(NamedTuple):
     observation: dict
     context: np.ndarray  # S_hat = [c_t; z_p]
     blind_context: np.ndarray  # [0; z_p]
-    blind: bool  # which of the two chose the command
-    index: int
 
 
 class CartPolicy:
@@ -99,7 +97,7 @@ class CartPolicy:
             if self.on_decision is not None:
                 other = self.model.context(batch, mask_exteroception=not blind)
                 normal, masked = (other, context) if blind else (context, other)
-                self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy(), blind, k))
+                self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy()))
         alpha, dh = self.model.sequences[k, 0].tolist()
         return float(alpha), float(dh), k
 

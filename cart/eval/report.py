@@ -1,7 +1,8 @@
-"""Evaluation report: the paper's Table 1 / Table 2 shapes, average improvement, plots."""
+"""Evaluation report: the paper's Table 1 / Table 2 shapes, average improvement, plots, CSV."""
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import matplotlib
@@ -13,6 +14,15 @@ import numpy as np  # noqa: E402
 from cart.eval.metrics import average_improvement  # noqa: E402
 
 AXES = ("roll", "pitch", "yaw")
+
+
+def write_csv(path: Path, rows: list[dict]) -> None:
+    """Rows as CSV: every scalar key any row has (lists and dicts, e.g. profiles, are left out)."""
+    keys = list(dict.fromkeys(k for r in rows for k in r if not isinstance(r[k], list | dict)))
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def bootstrap_ci(values: np.ndarray, rng: np.random.Generator, n: int = 1000, q: float = 0.95) -> tuple[float, float]:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing as mp
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +24,7 @@ from cart.data.collect import EpisodeSeeds
 from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
 from cart.eval.policies import MODEL_BASED, MODEL_FREE, make_policy
+from cart.parallel import spawn_imap
 from cart.tss import build_library
 
 TRIALS_FILE = "trials.jsonl"
@@ -107,13 +107,17 @@ def load_checkpoint(path: str):
     return _models[path]
 
 
+def course_seeds(seed: int, difficulty: float) -> EpisodeSeeds:
+    """One integer seeds both the course and the policy's random stream."""
+    return EpisodeSeeds(seed, float(difficulty), np.random.default_rng(seed))
+
+
 def trial_seeds(cfg: DictConfig, trial: int) -> EpisodeSeeds:
     """The same course and random stream for every method: trial i is seed seed_offset + i."""
-    base = int(cfg.eval.seed_offset) + trial
-    return EpisodeSeeds(base, float(cfg.difficulty), np.random.default_rng(base))
+    return course_seeds(int(cfg.eval.seed_offset) + trial, float(cfg.difficulty))
 
 
-def run_one(cfg: DictConfig, key: TrialKey, model=None, blind_schedule: list[bool] | None = None) -> dict:
+def run_one(cfg: DictConfig, key: TrialKey, model=None) -> dict:
     """One trial of ``key`` (``model``: a live CARTModule, else the method's checkpoint)."""
     scn = scenario_config(cfg, key.terrain, key.difficulty)
     library = build_library(OmegaConf.to_object(scn.tss))
@@ -121,7 +125,7 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None, blind_schedule: list[boo
         model = load_checkpoint(checkpoint_for(cfg, key.method))
     policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha))
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
-                    blind_schedule=blind_schedule, warmup=int(cfg.data.warmup_decisions),
+                    warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon))
     row.update(terrain=key.terrain, trial=key.trial)
     return row
@@ -200,12 +204,7 @@ def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[di
             sink.flush()
             bar.update()
 
-        workers = min(int(cfg.eval.workers), len(todo))
-        if workers > 1:
-            with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
-                for key, row in pool.imap_unordered(_run_task, [(cfg, k) for k in todo]):
-                    keep(key, row)
-        else:
-            for k in todo:
-                keep(k, run_one(cfg, k))
+        for key, row in spawn_imap(_run_task, [(cfg, k) for k in todo], int(cfg.eval.workers), ordered=False,
+                                   initializer=_worker_init):
+            keep(key, row)
     return [done[k] for k in keys]

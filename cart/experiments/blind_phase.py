@@ -23,7 +23,8 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from cart.errors import ConfigError  # noqa: E402
 from cart.experiments import run_study  # noqa: E402
-from cart.experiments.common import markdown_table, parallel_map, write_csv  # noqa: E402
+from cart.eval.report import write_csv  # noqa: E402
+from cart.experiments.common import markdown_table, parallel_map  # noqa: E402
 from cart.experiments.embedding import centroid_shift, tsne  # noqa: E402
 
 # per run: body vibration, stance slip per second and forward speed (runs that fall end
@@ -37,10 +38,9 @@ def blind_schedule(normal: int, blind: int, n: int) -> list[bool]:
 
 
 def _sequence(args: tuple[DictConfig, int]) -> dict:
-    from cart.data.collect import EpisodeSeeds
     from cart.eval.closed_loop import run_trial
     from cart.eval.policies import CartPolicy, FixedCommand
-    from cart.eval.runner import load_checkpoint
+    from cart.eval.runner import course_seeds, load_checkpoint
     from cart.tss import build_library
 
     cfg, i = args
@@ -53,9 +53,8 @@ def _sequence(args: tuple[DictConfig, int]) -> dict:
     for method, policy in (("baseline", FixedCommand("baseline", 1.0, 0.0)),
                            ("baseline+cart", CartPolicy(load_checkpoint(cfg.ckpt), "baseline+cart",
                                                         on_decision=decisions.append))):
-        seeds = EpisodeSeeds(seed, float(cfg.difficulty), np.random.default_rng(seed))
-        row = run_trial(cfg, library, policy, seeds, int(s.max_decisions), blind_schedule=schedule,
-                        warmup=int(cfg.data.warmup_decisions))
+        row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), int(s.max_decisions),
+                        blind_schedule=schedule, warmup=int(cfg.data.warmup_decisions))
         row.update(slip_rate=row["slip"] / row["time"], speed=row["distance"] / row["time"])
         runs[method] = row
     # The baseline's exteroceptive features: its height scan (zeroed when masked) and proprio.

@@ -1,40 +1,19 @@
-"""What the studies share: a parallel map with a progress bar, CSV rows, correlations."""
+"""What the studies share: a parallel map with a progress bar, correlations, checked lists, tables."""
 
 from __future__ import annotations
 
-import csv
-import multiprocessing as mp
 from collections.abc import Callable, Iterable
-from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
 from cart.errors import ConfigError
+from cart.parallel import spawn_imap
 
 
 def parallel_map(fn: Callable, args: list, workers: int, desc: str, progress: bool = True) -> list:
-    """``[fn(a) for a in args]`` in ``workers`` spawn processes, results in input order."""
-    out: list = []
-    with tqdm(total=len(args), desc=desc, unit="run", disable=not progress) as bar:
-        if workers > 1 and len(args) > 1:
-            with mp.get_context("spawn").Pool(min(workers, len(args))) as pool:
-                for r in pool.imap(fn, args):
-                    out.append(r)
-                    bar.update()
-        else:
-            for a in args:
-                out.append(fn(a))
-                bar.update()
-    return out
-
-
-def write_csv(path: Path, rows: list[dict]) -> None:
-    keys = list(dict.fromkeys(k for r in rows for k in r if not isinstance(r[k], list | dict)))
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
+    """``[fn(a) for a in args]`` in ``workers`` spawn processes, results in input order, with a progress bar."""
+    return list(tqdm(spawn_imap(fn, args, workers), total=len(args), desc=desc, unit="run", disable=not progress))
 
 
 def pearson(x: Iterable[float], y: Iterable[float]) -> float:

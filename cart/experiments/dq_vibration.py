@@ -20,7 +20,8 @@ from omegaconf import DictConfig, open_dict  # noqa: E402
 
 from cart.errors import ConfigError  # noqa: E402
 from cart.experiments import run_study  # noqa: E402
-from cart.experiments.common import markdown_table, parallel_map, pearson, require_list, write_csv  # noqa: E402
+from cart.eval.report import write_csv  # noqa: E402
+from cart.experiments.common import markdown_table, parallel_map, pearson, require_list  # noqa: E402
 
 AXES = ("roll", "pitch", "yaw")
 

@@ -23,7 +23,8 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from cart.errors import ConfigError  # noqa: E402
 from cart.experiments import run_study  # noqa: E402
-from cart.experiments.common import markdown_table, parallel_map, write_csv  # noqa: E402
+from cart.eval.report import write_csv  # noqa: E402
+from cart.experiments.common import markdown_table, parallel_map  # noqa: E402
 
 CLASSES = ("snow", "grass")
 
@@ -37,10 +38,9 @@ def tile_type(visual: str, physical: str) -> str:
 def _drive(args: tuple[DictConfig, str, int, int]) -> list[dict]:
     """Decisions of one CART run on ``course`` ('snow', 'grass' or the full 'paradox' course)."""
     from cart.config.schema import SurfacePair
-    from cart.data.collect import EpisodeSeeds
     from cart.eval.closed_loop import run_trial
     from cart.eval.policies import CartPolicy
-    from cart.eval.runner import load_checkpoint
+    from cart.eval.runner import course_seeds, load_checkpoint
     from cart.tss import build_library
 
     cfg, course, seed, decisions = args
@@ -50,7 +50,7 @@ def _drive(args: tuple[DictConfig, str, int, int]) -> list[dict]:
     library = build_library(OmegaConf.to_object(run_cfg.tss))
     seen: list = []
     policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append)
-    row = run_trial(run_cfg, library, policy, EpisodeSeeds(seed, float(cfg.difficulty), np.random.default_rng(seed)),
+    row = run_trial(run_cfg, library, policy, course_seeds(seed, cfg.difficulty),
                     decisions, warmup=int(cfg.data.warmup_decisions))
     dt = float(cfg.tss.decision_dt)
     return [{"course": course, "seed": seed, "decision": i, "t": i * dt, "visual": str(d.observation["visual"]),

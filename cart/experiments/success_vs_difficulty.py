@@ -11,24 +11,20 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from cart.eval.report import summarise
+from cart.eval.report import by_scenario, summarise, write_csv
 from cart.evaluate import evaluate_rows
 from cart.experiments import run_study
-from cart.experiments.common import markdown_table, require_list, write_csv
+from cart.experiments.common import markdown_table, require_list
 
 
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     terrains = require_list(cfg.eval.terrains, "eval.terrains")
     require_list(cfg.eval.difficulties, "eval.difficulties", 0.0)
     rows, result = evaluate_rows(cfg, out, progress)
-    table = []
-    for terrain in terrains:
-        for d in sorted({float(r["difficulty"]) for r in rows}):
-            group = [r for r in rows if r["terrain"] == terrain and float(r["difficulty"]) == d]
-            for m, s in summarise(group, n_boot=int(cfg.eval.bootstrap)).items():
-                table.append({"terrain": terrain, "difficulty": d, "method": m, "trials": s["trials"],
-                              "success_rate": s["success_rate"], "ci_low": s["success_ci"][0],
-                              "ci_high": s["success_ci"][1]})
+    table = [{"terrain": terrain, "difficulty": d, "method": m, "trials": s["trials"],
+              "success_rate": s["success_rate"], "ci_low": s["success_ci"][0], "ci_high": s["success_ci"][1]}
+             for (terrain, d), group in by_scenario(rows).items()
+             for m, s in summarise(group, n_boot=int(cfg.eval.bootstrap)).items()]
     write_csv(out / "success_by_difficulty.csv", table)
     methods = list(dict.fromkeys(t["method"] for t in table))
     lines = ["", "## Success rate against difficulty (paper Fig. 5; success_vs_difficulty.png)", ""]
