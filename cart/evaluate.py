@@ -15,6 +15,7 @@ from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
 from cart.config.paths import CONF_DIR
+from cart.config.run_record import record_run
 from cart.config.validate import validate_world
 from cart.errors import report_errors
 from cart.eval.jsonsafe import json_safe
@@ -28,7 +29,7 @@ from cart.eval.report import (
     write_csv,
     write_markdown,
 )
-from cart.eval.runner import run_trials, scenarios
+from cart.eval.runner import check_directory, run_trials, scenarios, validate_eval
 
 PROFILE_KEYS = ("alpha_profile", "dh_profile", "blind_profile")
 
@@ -69,7 +70,12 @@ def evaluate(cfg: DictConfig, out_dir: Path, progress: bool = True) -> dict:
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="evaluate")
 @report_errors
 def main(cfg: DictConfig) -> None:
-    print(json.dumps(json_safe(evaluate(cfg, Path(HydraConfig.get().runtime.output_dir)))))
+    out_dir = Path(HydraConfig.get().runtime.output_dir)
+    validate_world(cfg)
+    validate_eval(cfg)
+    check_directory(cfg, out_dir)  # all before anything is written into the run directory
+    record_run(cfg, out_dir)
+    print(json.dumps(json_safe(evaluate(cfg, out_dir))))
 
 
 if __name__ == "__main__":

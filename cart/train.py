@@ -17,14 +17,16 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-import cart.config.schema
 import cart.config.store  # noqa: F401  (registers the config schemas)
 from cart.config.paths import CONF_DIR
+from cart.config.run_record import record_run
+from cart.config.validate import validate_training
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
 from cart.errors import ConfigError, report_errors
 from cart.eval.jsonsafe import json_safe
 from cart.modules.cart_module import CARTModule
+from cart.modules.model_io import save_model
 from cart.tss import SequenceLibrary, build_library
 
 SWEEP_METRIC = "val/regret"
@@ -42,23 +44,11 @@ def build_model(cfg: DictConfig, library: SequenceLibrary, class_names: dict | N
                        nominal_index=library.nominal_index, class_names=class_names)
 
 
-def save_model(path: Path, model: CARTModule, cfg: DictConfig, metrics: dict[str, float]) -> None:
-    """A plain state dict plus the resolved config: loads with torch.load(..., weights_only=True)."""
-    torch.save({"state_dict": model.state_dict(), "config": OmegaConf.to_container(cfg, resolve=True),
-                "metrics": metrics}, path)
-
-
-def load_model(path: str | Path) -> tuple[CARTModule, DictConfig]:
-    """Rebuild a model saved by :func:`save_model`."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"ckpt: no checkpoint file at {path}")
-    blob = torch.load(path, map_location="cpu", weights_only=True)
-    cfg = OmegaConf.create(blob["config"])
-    model = build_model(cfg, build_library(OmegaConf.to_object(OmegaConf.merge(
-        OmegaConf.structured(cart.config.schema.TssConfig), cfg.tss))))
-    model.load_state_dict(blob["state_dict"])
-    return model.eval(), cfg
+def check_run_dir(cfg: DictConfig, out_dir: Path) -> None:
+    """A finished run is never replaced silently: resume it (ckpt_path) or say overwrite=true."""
+    if (out_dir / "model.pt").exists() and not cfg.overwrite and not cfg.ckpt_path:
+        raise ConfigError(f"hydra.run.dir: {out_dir} holds a finished run (model.pt); use a new directory, "
+                          "ckpt_path=<run>/checkpoints/last.ckpt to resume, or overwrite=true; nothing was changed")
 
 
 def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
@@ -85,7 +75,7 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     if "wandb" in sys.modules and sys.modules["wandb"].run is not None:
         sys.modules["wandb"].finish()  # now, so its sign-off lines come before our summary line
     OmegaConf.save(cfg, out_dir / "config.yaml", resolve=True)
-    save_model(out_dir / "model.pt", model, cfg, metrics)
+    save_model(out_dir / "model.pt", model, OmegaConf.to_container(cfg, resolve=True), metrics)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
     if cfg.final_eval and not trainer.fast_dev_run:
         metrics["evaluation"] = final_evaluation(cfg, out_dir)
@@ -108,6 +98,9 @@ def final_evaluation(cfg: DictConfig, out_dir: Path) -> dict:
 @report_errors
 def main(cfg: DictConfig) -> float:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
+    validate_training(cfg)
+    check_run_dir(cfg, out_dir)
+    record_run(cfg, out_dir)
     metrics = train(cfg, out_dir)
     summary = {"run_dir": str(out_dir), **{k: metrics[k] for k in sorted(metrics) if k.count("/") == 1}}
     if "evaluation" in metrics:

@@ -10,6 +10,7 @@ defaults:
 ckpt: null  # a model.pt from train.py; needed only by the model-based methods
 
 hydra:
+  output_subdir: null  # .hydra/ is written by the command once its config validates (cart.config.run_record)
   run:
     dir: outputs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
   job:

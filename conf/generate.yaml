@@ -6,6 +6,7 @@ defaults:
   - override hydra/hydra_logging: none
 
 hydra:
+  output_subdir: null  # .hydra/ is written by the command once its config validates (cart.config.run_record)
   run:
     dir: outputs/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
   job:

@@ -16,6 +16,7 @@ study:
   workers: 2  # parallel processes
 
 hydra:
+  output_subdir: null  # .hydra/ is written by the command once its config validates (cart.config.run_record)
   run:
     dir: outputs/experiments/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
   job:

@@ -12,12 +12,14 @@ defaults:
   - debug: null
   - override hydra/launcher: joblib  # python train.py -m ... runs jobs in parallel processes
 
+overwrite: false  # true: replace a finished run in hydra.run.dir (model.pt, metrics); else refused
 ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
 test: true  # evaluate the best checkpoint on the validation episodes after fitting
 tags: []
 final_eval: true  # end with python -m cart.evaluate of the saved model (eval.*), report in <run>/evaluation
 
 hydra:
+  output_subdir: null  # .hydra/ is written by the command once its config validates (cart.config.run_record)
   run:
     dir: outputs/train/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

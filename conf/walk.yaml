@@ -12,6 +12,7 @@ dh: 0.0  # body-height offset: h_cmd = h0 + dh
 video: false  # write walk.mp4 from a follow camera into the run directory
 
 hydra:
+  output_subdir: null  # .hydra/ is written by the command once its config validates (cart.config.run_record)
   run:
     dir: outputs/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
   job:

@@ -17,7 +17,8 @@ from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
 from cart.eval.policies import make_policy
 from cart.eval.report import paper_targets
-from cart.train import build_model, save_model
+from cart.modules.model_io import RECORDED, save_model
+from cart.train import build_model
 from cart.tss import build_library
 
 TINY = ["terrain=rough", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[-0.04,0.0,0.04]", "tss.seq_len=1",
@@ -71,7 +72,7 @@ def test_evaluate_cli_writes_report_and_json_line(tmp_path):
     cfg, library, _ = _setup()
     ckpt = tmp_path / "model.pt"
     # The parts of a training config that a checkpoint needs (the rest refers to Hydra's run).
-    save_model(ckpt, build_model(cfg, library), OmegaConf.masked_copy(cfg, ["model", "tss", "seed", "robot"]), {})
+    save_model(ckpt, build_model(cfg, library), OmegaConf.masked_copy(cfg, RECORDED), {})
     result = _evaluate(tmp_path, f"ckpt={ckpt}", "eval.methods=[nominal,oracle,cart]")
     assert result.returncode == 0, result.stderr[-3000:]
     out = json.loads(result.stdout.strip().splitlines()[-1])
@@ -108,7 +109,7 @@ def test_scenarios_resume_and_refuse_a_foreign_directory(tmp_path):
 
 def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):
     cfg, library, _ = _setup()
-    subset = OmegaConf.masked_copy(cfg, ["model", "tss", "seed", "robot"])
+    subset = OmegaConf.masked_copy(cfg, RECORDED)
     first, second = tmp_path / "a.pt", tmp_path / "b.pt"
     save_model(first, build_model(cfg, library), subset, {})
     model = build_model(cfg, library)
@@ -129,7 +130,7 @@ def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):
 def test_blind_takes_its_own_checkpoint(tmp_path):
     cfg, library, _ = _setup("ablation=blind")
     ckpt = tmp_path / "blind.pt"
-    save_model(ckpt, build_model(cfg, library), OmegaConf.masked_copy(cfg, ["model", "tss", "seed", "robot"]), {})
+    save_model(ckpt, build_model(cfg, library), OmegaConf.masked_copy(cfg, RECORDED), {})
     out = json.loads(_evaluate(tmp_path, "eval.methods=[nominal,blind]", "eval.trials=1", "eval.max_decisions=2",
                                f"eval.checkpoints.blind={ckpt}").stdout.strip().splitlines()[-1])
     assert set(out["methods"]) == {"nominal", "blind"}

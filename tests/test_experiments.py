@@ -14,7 +14,8 @@ from omegaconf import OmegaConf
 
 from cart.errors import ConfigError
 from cart.experiments.sweep_summary import collect
-from cart.train import build_model, save_model
+from cart.modules.model_io import RECORDED, save_model
+from cart.train import build_model
 from cart.tss import build_library
 
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]
@@ -40,7 +41,7 @@ def untrained_checkpoint(tmp_path, *overrides: str):
     cfg = compose("study", *SMALL, *overrides)
     library = build_library(OmegaConf.to_object(cfg.tss))
     path = tmp_path / "model.pt"
-    save_model(path, build_model(cfg, library), OmegaConf.masked_copy(cfg, ["model", "tss", "seed", "robot"]), {})
+    save_model(path, build_model(cfg, library), OmegaConf.masked_copy(cfg, RECORDED), {})
     return path
 
 

@@ -1,26 +1,103 @@
-"""Range checks that typed schemas cannot express; each failure names its key."""
+"""Checks that typed schemas cannot express (ranges, untyped top-level keys, cross-key
+rules), run before any work; each failure is one :class:`ConfigError` naming its key.
+
+``validate_world`` serves every entry point that builds a world, ``validate_labelling``
+the ones that label rollouts, ``validate_training`` train.py. Legal but surely wrong values
+(more workers than cores) give a one-line warning on stderr instead.
+"""
 
 from __future__ import annotations
 
-from omegaconf import DictConfig
+import os
+import sys
+
+from omegaconf import DictConfig, OmegaConf
 
 from cart.errors import ConfigError
 
+MAX_SEQ_LEN = 16  # 6.4 s of look-ahead at 0.4 s: every candidate is rolled out this long per sample
+MAX_WORKERS = 256
+
+
+def number(cfg: DictConfig, key: str) -> float:
+    """The numeric value at ``key``; a string, list or missing value is refused."""
+    value = OmegaConf.select(cfg, key, default=None)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{key}={value!r}: must be a number")
+    return value
+
 
 def check_range(cfg: DictConfig, key: str, lo: float | None = None, hi: float | None = None,
-                strict_lo: bool = False) -> None:
-    value = cfg[key]
-    if lo is not None and (value <= lo if strict_lo else value < lo):
-        bound = f"> {lo}" if strict_lo else f">= {lo}"
-        raise ConfigError(f"{key}={value}: must be {bound}" + (f" and <= {hi}" if hi is not None else ""))
-    if hi is not None and value > hi:
-        raise ConfigError(f"{key}={value}: must be <= {hi}" + (f" and >= {lo}" if lo is not None else ""))
+                strict_lo: bool = False, strict_hi: bool = False, integer: bool = False) -> float:
+    value = number(cfg, key)
+    if integer and not float(value).is_integer():
+        raise ConfigError(f"{key}={value}: must be a whole number")
+    low_bad = lo is not None and (value <= lo if strict_lo else value < lo)
+    high_bad = hi is not None and (value >= hi if strict_hi else value > hi)
+    if low_bad or high_bad:
+        parts = []
+        if lo is not None:
+            parts.append(f"> {lo}" if strict_lo else f">= {lo}")
+        if hi is not None:
+            parts.append(f"< {hi}" if strict_hi else f"<= {hi}")
+        raise ConfigError(f"{key}={value}: must be {' and '.join(parts)}")
+    return value
+
+
+def warn(message: str) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def check_workers(cfg: DictConfig, key: str) -> None:
+    workers = check_range(cfg, key, 1, MAX_WORKERS, integer=True)
+    cores = os.cpu_count() or 1
+    if workers > cores:
+        warn(f"{key}={workers} exceeds this machine's {cores} cores: processes will compete, not speed up")
 
 
 def validate_world(cfg: DictConfig) -> None:
     """Keys shared by every entry point that builds a world."""
     check_range(cfg, "difficulty", 0.0, 1.0)
-    if cfg.robot.h0 <= 0:
+    check_range(cfg, "seed", 0, integer=True)
+    if number(cfg, "robot.h0") <= 0:
         raise ConfigError(f"robot.h0={cfg.robot.h0}: must be > 0")
     if cfg.robot.source not in ("builtin", "mjcf"):
         raise ConfigError(f"robot.source={cfg.robot.source!r}: allowed: builtin, mjcf")
+    # Contacts of these servo gains are stable only at small steps; 0.01 s already fails.
+    check_range(cfg, "physics.timestep", 0.0, 0.005, strict_lo=True)
+    check_range(cfg, "physics.control_substeps", 1, 100, integer=True)
+    check_range(cfg, "task.speed", 0.0, 3.0)
+    # Three stride-2 convolutions need a few pixels left; the paper's images are 360 x 640.
+    check_range(cfg, "task.image_height", 16, 1080, integer=True)
+    check_range(cfg, "task.image_width", 16, 1920, integer=True)
+    check_range(cfg, "task.proprio_window", 1, 500, integer=True)
+    check_range(cfg, "task.scan_rows", 1, 256, integer=True)
+    check_range(cfg, "task.scan_cols", 1, 256, integer=True)
+
+
+def validate_labelling(cfg: DictConfig) -> None:
+    """The world plus the TSS library timing and the dataset keys."""
+    validate_world(cfg)
+    check_range(cfg, "tss.seq_len", 1, MAX_SEQ_LEN, integer=True)
+    check_range(cfg, "tss.decision_dt", 0.0, 5.0, strict_lo=True)
+    tick = float(cfg.physics.timestep) * int(cfg.physics.control_substeps)
+    ticks = float(cfg.tss.decision_dt) / tick
+    if round(ticks) < 1 or abs(ticks - round(ticks)) > 1e-6:
+        raise ConfigError(f"tss.decision_dt={cfg.tss.decision_dt}: must be a whole number (>= 1) of control ticks "
+                          f"(physics.timestep x physics.control_substeps = {tick:g} s)")
+    check_range(cfg, "data.num_samples", 1, integer=True)
+    check_range(cfg, "data.shard_size", 1, 100_000, integer=True)
+    check_workers(cfg, "data.workers")
+    check_range(cfg, "data.max_decisions", 1, 10_000, integer=True)
+    check_range(cfg, "data.warmup_decisions", 0, 10_000, integer=True)
+    check_range(cfg, "data.batch_size", 1, 65_536, integer=True)
+    check_range(cfg, "data.val_fraction", 0.0, 1.0, strict_lo=True, strict_hi=True)
+    check_range(cfg, "data.loader_workers", 0, MAX_WORKERS, integer=True)
+
+
+def validate_training(cfg: DictConfig) -> None:
+    """train.py: labelling plus the model and the trainer."""
+    validate_labelling(cfg)
+    check_range(cfg, "model.ext_dropout", 0.0, 1.0)
+    if OmegaConf.select(cfg, "trainer.max_epochs", default=None) is not None:
+        check_range(cfg, "trainer.max_epochs", 1, 100_000, integer=True)  # -1 would mean: never stop

@@ -27,8 +27,12 @@ def load_manifest(directory: Path, verify: bool = True) -> dict:
         raise DatasetError(f"{path}: no manifest; the dataset is incomplete (rerun python -m cart.generate)")
     try:
         manifest = json.loads(path.read_text())
-    except json.JSONDecodeError as err:
-        raise DatasetError(f"{path}: corrupt manifest: {err}") from err
+        shards = manifest["shards"]
+        if not all(isinstance(s["file"], str) and isinstance(s["sha256"], str) and "/" not in s["file"]
+                   for s in shards):
+            raise TypeError("shard entries need a plain file name and a sha256 string")
+    except (UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as err:
+        raise DatasetError(f"{path}: corrupt manifest ({type(err).__name__}: {err})") from None
     if verify:
         for shard in manifest["shards"]:
             file = Path(directory) / shard["file"]
@@ -71,7 +75,15 @@ class LabelledRollouts(Dataset):
 
     def _read(self, i: int) -> dict[str, torch.Tensor]:
         name, row = self.rows[i]
-        f = self._file(name)
+        try:
+            return self._decode(self._file(name), row)
+        except DatasetError:
+            raise
+        except (OSError, ValueError, KeyError, RuntimeError) as err:  # h5py: a damaged chunk, a bad filter
+            raise DatasetError(f"{self.directory / name}: sample {row} cannot be read (corrupt shard: "
+                               f"{type(err).__name__}); regenerate it with python -m cart.generate") from None
+
+    def _decode(self, f: h5py.File, row: int) -> dict[str, torch.Tensor]:
         rgb = torch.from_numpy(f["rgb"][row].astype(np.float32) / 255.0)
         depth = torch.from_numpy(f["depth"][row].astype(np.float32))[None]
         return {

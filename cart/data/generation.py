@@ -22,6 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from cart.config.schema import DataConfig
+from cart.config.validate import validate_labelling, warn
 from cart.data.collect import behaviour_chooser, episode_seeds, run_episode
 from cart.data.cost import validate_cost
 from cart.data.shards import DatasetError, open_shard, sha256_file, write_shard
@@ -31,6 +32,7 @@ from cart.tss import SequenceLibrary, build_library
 MANIFEST = "manifest.json"
 CONFIG = "config.json"
 _EPISODES_PER_SHARD = 10_000  # episode ids are shard * this + index: unique across shards
+MAX_EMPTY_EPISODES = 5  # consecutive episodes without a sample: the config cannot yield any
 
 
 def _container(node: DictConfig) -> dict:
@@ -58,6 +60,7 @@ def spec_hash(spec: dict) -> str:
 
 
 def validate_data(cfg: DictConfig) -> DataConfig:
+    validate_labelling(cfg)
     data: DataConfig = OmegaConf.to_object(cfg.data)
     checks = [("data.num_samples", data.num_samples >= 1, ">= 1"), ("data.shard_size", data.shard_size >= 1, ">= 1"),
               ("data.workers", data.workers >= 1, ">= 1"), ("data.max_decisions", data.max_decisions >= 1, ">= 1"),
@@ -80,8 +83,39 @@ def dataset_dir(cfg: DictConfig, digest: str) -> Path:
     return Path(cfg.data.root).expanduser() / f"{cfg.robot.name}-{cfg.terrain.name}-{digest}"
 
 
+def read_config_json(path: Path, key: str) -> dict:
+    """A dataset's ``config.json``, validated as data: {"hash": str, "spec": dict}."""
+    try:
+        blob = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ConfigError(f"{key}: {path} is corrupt ({type(err).__name__}); "
+                          "choose another data.dir (or data.root); nothing was changed") from None
+    if not isinstance(blob, dict) or not isinstance(blob.get("hash"), str) or not isinstance(blob.get("spec"), dict):
+        raise ConfigError(f"{key}: {path} is not a CART dataset config (needs a 'hash' string and a 'spec' "
+                          "mapping); nothing was changed")
+    return blob
+
+
+_OURS = {CONFIG + ".tmp", ".write_test"}  # what a concurrent job of this same dataset may have left
+
+
 def prepare_dir(path: Path, spec: dict, digest: str, key: str) -> None:
-    """Create the dataset directory, or check that the one there holds this dataset."""
+    """Create the dataset directory, or check that the one there holds this dataset.
+
+    A directory that is neither empty nor holds this project's ``config.json`` is refused
+    untouched: its files are someone else's.
+    """
+    config = path / CONFIG
+    if path.is_dir() and not config.exists() and any(p.name not in _OURS for p in path.iterdir()):
+        raise ConfigError(f"{key}: {path} is not empty and holds no CART dataset ({CONFIG} missing); "
+                          "choose an empty or new directory; nothing was changed")
+    if config.exists():
+        existing = read_config_json(config, key)["hash"]
+        if existing != digest:
+            raise ConfigError(
+                f"{key}: {path} holds a dataset with config hash {existing}, but this config hashes to {digest}; "
+                "choose another data.dir (or data.root); nothing was changed"
+            )
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / ".write_test"
@@ -89,14 +123,7 @@ def prepare_dir(path: Path, spec: dict, digest: str, key: str) -> None:
         probe.unlink()
     except OSError as err:
         raise ConfigError(f"{key}: cannot write dataset directory {path}: {err.strerror or err}") from err
-    config = path / CONFIG
     if config.exists():
-        existing = json.loads(config.read_text()).get("hash")
-        if existing != digest:
-            raise ConfigError(
-                f"{key}: {path} holds a dataset with config hash {existing}, but this config hashes to {digest}; "
-                "choose another data.dir (or data.root); nothing was changed"
-            )
         return
     tmp = config.with_name(CONFIG + ".tmp")
     tmp.write_text(json.dumps({"hash": digest, "spec": spec}, indent=2, sort_keys=True))
@@ -107,6 +134,11 @@ def shard_path(directory: Path, shard: int) -> Path:
     return directory / f"shard_{shard:05d}.h5"
 
 
+def checksum_path(shard: Path) -> Path:
+    """The sidecar holding a shard's sha256, written before the shard is renamed into place."""
+    return shard.with_name(shard.name + ".sha256")
+
+
 def shard_is_complete(path: Path, expected: int) -> bool:
     if not path.exists():
         return False
@@ -115,6 +147,36 @@ def shard_is_complete(path: Path, expected: int) -> bool:
             return len(f["executed"]) == expected
     except DatasetError:
         return False
+
+
+def verified_checksum(path: Path, expected: int, manifest: dict[str, str]) -> str | None:
+    """The sha256 of a finished shard that verifies (against the manifest if it lists the
+    shard, else against its sidecar); None if the shard must be (re)generated."""
+    if not shard_is_complete(path, expected):
+        return None
+    want = manifest.get(path.name)
+    if want is None:
+        sidecar = checksum_path(path)
+        want = sidecar.read_text().strip() if sidecar.is_file() else None
+    actual = sha256_file(path)
+    if want != actual:
+        why = "has no recorded checksum" if want is None else "differs from its recorded checksum"
+        warn(f"{path} {why}: regenerating it (a shard is never adopted unverified)")
+        return None
+    return actual
+
+
+def recorded_checksums(directory: Path) -> dict[str, str]:
+    """file name -> sha256 from an existing manifest (validated as data), else empty."""
+    path = directory / MANIFEST
+    if not path.exists():
+        return {}
+    try:
+        manifest = json.loads(path.read_text())
+        return {str(s["file"]): str(s["sha256"]) for s in manifest["shards"]}
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as err:
+        raise DatasetError(f"{path}: corrupt manifest ({type(err).__name__}); delete it to re-verify the shards "
+                           "from their .sha256 sidecars") from None
 
 
 # -- one shard ---------------------------------------------------------------------------
@@ -131,26 +193,29 @@ def generate_shard(cfg: DictConfig, shard: int, directory: str) -> tuple[int, st
     """Generate shard ``shard`` (unless already complete) and return (shard, sha256)."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
     path = shard_path(Path(directory), shard)
-    if shard_is_complete(path, data.shard_size):
-        if _progress is not None:
-            _progress.put(data.shard_size)
-        return shard, sha256_file(path)
     library = build_library(OmegaConf.to_object(cfg.tss))
     choose = behaviour_chooser(data.p_best)
     samples: list[dict] = []
-    episode = 0
+    episode, empty = 0, 0
     while len(samples) < data.shard_size:
+        if episode >= _EPISODES_PER_SHARD:
+            raise ConfigError(f"data: shard {shard} needs more than {_EPISODES_PER_SHARD} episodes for "
+                              f"{data.shard_size} samples; lower data.shard_size or raise data.max_decisions")
         seeds = episode_seeds(data, shard, episode)
         new, _ = run_episode(cfg, library, seeds, data.shard_size - len(samples), choose)
         for s in new:
             s["episode"] = shard * _EPISODES_PER_SHARD + episode
         samples += new
+        empty = 0 if new else empty + 1
+        if empty >= MAX_EMPTY_EPISODES:
+            raise ConfigError(f"data: no sample in {empty} episodes in a row: episodes end before the first "
+                              "decision; check physics.timestep / data.warmup_decisions / difficulty range")
         if _progress is not None:
             _progress.put(len(new))
         episode += 1
     attrs = {"robot": cfg.robot.name, "terrain": cfg.terrain.name, "shard": shard,
              "library_hash": library.content_hash, "num_candidates": library.size}
-    return shard, write_shard(path, samples, attrs)
+    return shard, write_shard(path, samples, attrs, checksum_path(path))
 
 
 def _run_shard(args) -> tuple[int, str]:
@@ -181,13 +246,17 @@ def generate(cfg: DictConfig, progress: bool = True) -> dict:
     prepare_dir(directory, spec, digest, "data.dir" if cfg.data.dir else "data.root")
     num_shards = -(-data.num_samples // data.shard_size)
     mine = [i for i in range(num_shards) if i % data.num_jobs == data.job]
-    done = [i for i in mine if shard_is_complete(shard_path(directory, i), data.shard_size)]
-    checksums = {i: sha256_file(shard_path(directory, i)) for i in done}  # reused, not regenerated
+    recorded = recorded_checksums(directory)
+
+    def verified(i: int) -> str | None:
+        return verified_checksum(shard_path(directory, i), data.shard_size, recorded)
+
+    checksums = {i: sha for i in mine if (sha := verified(i)) is not None}  # reused, not regenerated
     checksums.update(_run_shards(cfg, [i for i in mine if i not in checksums], directory, data, progress))
-    # With several jobs, whichever finds every shard present writes the manifest.
+    # With several jobs, whichever finds every shard present (and verified) writes the manifest.
     for i in range(num_shards):
-        if i not in checksums and shard_is_complete(shard_path(directory, i), data.shard_size):
-            checksums[i] = sha256_file(shard_path(directory, i))
+        if i not in checksums and (sha := verified(i)) is not None:
+            checksums[i] = sha
     if len(checksums) < num_shards:
         return {"dir": str(directory), "samples": data.shard_size * len(checksums), "manifest_sha256": None,
                 "pending_shards": num_shards - len(checksums)}

@@ -36,8 +36,9 @@ def sha256_file(path: Path) -> str:
     return h.hexdigest()
 
 
-def write_shard(path: Path, samples: list[dict], attrs: dict) -> str:
-    """Write ``samples`` to ``path`` via a temporary file and an atomic rename; its sha256."""
+def write_shard(path: Path, samples: list[dict], attrs: dict, sidecar: Path | None = None) -> str:
+    """Write ``samples`` to ``path`` via a temporary file and an atomic rename; its sha256,
+    also written to ``sidecar`` before the rename (so a shard in place always has one)."""
     tmp = path.with_name(path.name + ".tmp")
     with h5py.File(tmp, "w", track_order=False) as f:
         for key in ARRAYS:
@@ -49,8 +50,13 @@ def write_shard(path: Path, samples: list[dict], attrs: dict) -> str:
             f.attrs[k] = v
     with open(tmp, "rb+") as fh:
         os.fsync(fh.fileno())
+    digest = sha256_file(tmp)
+    if sidecar is not None:
+        side_tmp = sidecar.with_name(sidecar.name + ".tmp")
+        side_tmp.write_text(digest + "\n")
+        os.replace(side_tmp, sidecar)
     os.replace(tmp, path)
-    return sha256_file(path)
+    return digest
 
 
 def open_shard(path: Path) -> h5py.File:

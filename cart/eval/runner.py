@@ -24,6 +24,7 @@ from cart.data.collect import EpisodeSeeds
 from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
 from cart.eval.policies import MODEL_BASED, MODEL_FREE, make_policy
+from cart.modules.model_io import check_compatible, load_model
 from cart.parallel import spawn_imap
 from cart.tss import build_library
 
@@ -88,23 +89,23 @@ def validate_eval(cfg: DictConfig) -> None:
         raise ConfigError(f"ckpt: required by {', '.join(missing)} (or eval.checkpoints.<method>=PATH)")
     for m in cfg.eval.methods:
         if m in MODEL_BASED:
-            load_checkpoint(checkpoint_for(cfg, m))  # fail now, clearly, rather than in every worker
+            load_checkpoint(checkpoint_for(cfg, m), cfg)  # fail now, clearly, rather than in every worker
 
 
 _models: dict = {}
 
 
-def load_checkpoint(path: str):
-    from cart.train import load_model  # the training stack is only needed for model-based methods
-
+def load_checkpoint(path: str, cfg: DictConfig | None = None):
+    """The model in ``path`` (cached per process); with ``cfg``, refused unless it was trained
+    for this world (robot, observation sizes, TSS library)."""
     if path not in _models:
-        try:
-            _models[path] = load_model(path)[0]
-        except ConfigError:
-            raise
-        except Exception as err:  # torch raises assorted types for a damaged file
-            raise ConfigError(f"ckpt: cannot load {path}: {type(err).__name__}: {err}") from err
-    return _models[path]
+        _models[path] = load_model(path)
+    model, card = _models[path]
+    if cfg is not None:
+        check_compatible(card, str(cfg.robot.name), build_library(OmegaConf.to_object(cfg.tss)),
+                         [int(cfg.task.image_height), int(cfg.task.image_width)],
+                         int(cfg.task.scan_rows) * int(cfg.task.scan_cols), int(cfg.task.proprio_window), path)
+    return model
 
 
 def course_seeds(seed: int, difficulty: float) -> EpisodeSeeds:
@@ -122,7 +123,7 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None) -> dict:
     scn = scenario_config(cfg, key.terrain, key.difficulty)
     library = build_library(OmegaConf.to_object(scn.tss))
     if model is None and key.method in MODEL_BASED:
-        model = load_checkpoint(checkpoint_for(cfg, key.method))
+        model = load_checkpoint(checkpoint_for(cfg, key.method), scn)
     policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha))
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
@@ -161,26 +162,60 @@ def _key_of(row: dict) -> TrialKey:
     return TrialKey(row["terrain"], float(row["difficulty"]), row["method"], int(row["trial"]))
 
 
+def check_directory(cfg: DictConfig, out_dir: Path) -> None:
+    """Refuse (reading only) a directory that holds another config's evaluation."""
+    fp = out_dir / FINGERPRINT_FILE
+    if not fp.exists():
+        return
+    try:
+        stored = json.loads(fp.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        stored = None
+    if not isinstance(stored, dict) or not isinstance(stored.get("fingerprint"), str):
+        raise ConfigError(f"hydra.run.dir: {fp} is corrupt or not a CART evaluation record; "
+                          "use a new directory (nothing there was changed)")
+    if stored["fingerprint"] != fingerprint(cfg):
+        raise ConfigError(f"hydra.run.dir: {out_dir} holds an evaluation of another config; "
+                          "use a new directory (nothing there was changed)")
+
+
+def _plain_row(row) -> bool:
+    """A trials.jsonl row is data: its keys and the types of the ones the runner relies on."""
+    def plain(v) -> bool:
+        return v is None or isinstance(v, (bool, int, float, str)) or (
+            isinstance(v, list) and all(plain(x) for x in v))
+    return (isinstance(row, dict) and isinstance(row.get("terrain"), str) and row.get("method") in MODEL_FREE +
+            MODEL_BASED and isinstance(row.get("trial"), int) and isinstance(row.get("difficulty"), (int, float))
+            and all(isinstance(k, str) and plain(v) for k, v in row.items()))
+
+
+def _cut_partial_line(path: Path) -> None:
+    """Drop a last line cut short by a kill, so the next row starts on a line of its own."""
+    blob = path.read_bytes()
+    if blob and not blob.endswith(b"\n"):
+        with open(path, "r+b") as f:
+            f.truncate(blob.rfind(b"\n") + 1)
+
+
 def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
     """Finished trials of this config in ``out_dir`` (model-based ones only for the same
     checkpoint bytes, so a new model reuses the baselines' trials); another config's
     evaluation there is refused."""
     fp = out_dir / FINGERPRINT_FILE
-    if fp.exists():
-        if json.loads(fp.read_text()).get("fingerprint") != digest:
-            raise ConfigError(f"hydra.run.dir: {out_dir} holds an evaluation of another config; "
-                              "use a new directory (nothing there was changed)")
-    else:
+    if not fp.exists():
         out_dir.mkdir(parents=True, exist_ok=True)
         fp.write_text(json.dumps({"fingerprint": digest}))
     done: dict[TrialKey, dict] = {}
     path = out_dir / TRIALS_FILE
     if path.exists():
+        _cut_partial_line(path)
         for line in path.read_text().splitlines():
             try:
                 entry = json.loads(line)
             except json.JSONDecodeError:
-                continue  # a line cut short by a kill: that trial runs again
+                continue  # damaged: that trial runs again
+            if not isinstance(entry, dict) or not _plain_row(entry.get("row")):
+                continue
             row = entry["row"]
             if entry.get("model") == models.get(row["method"]):
                 done[_key_of(row)] = row
@@ -190,6 +225,7 @@ def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialK
 def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[dict]:
     """Every (scenario, method, trial) of ``cfg.eval``, resuming from ``out_dir``; rows in a fixed order."""
     validate_eval(cfg)
+    check_directory(cfg, out_dir)
     keys = [TrialKey(t, d, m, i) for t, d in scenarios(cfg) for m in cfg.eval.methods
             for i in range(int(cfg.eval.trials))]
     models = model_digests(cfg)

@@ -37,6 +37,8 @@ def run_study(name: str, body: Callable[[DictConfig, Path], dict]) -> None:
     import cart.config.store  # noqa: F401  (registers the config schemas)
     from cart.config.groups import group_options
     from cart.config.paths import CONF_DIR
+    from cart.config.run_record import record_run
+    from cart.config.validate import validate_labelling
     from cart.errors import report_errors
     from cart.eval.jsonsafe import json_safe
 
@@ -54,7 +56,8 @@ def run_study(name: str, body: Callable[[DictConfig, Path], dict]) -> None:
     @report_errors
     def main(cfg: DictConfig) -> None:
         out = Path(HydraConfig.get().runtime.output_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        validate_labelling(cfg)
+        record_run(cfg, out)
         print(json.dumps(json_safe(body(cfg, out))))
 
     main()

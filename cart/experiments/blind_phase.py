@@ -118,7 +118,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     s = cfg.study
     if not cfg.ckpt:
         raise ConfigError("ckpt: required (a CART model.pt, e.g. from python train.py experiment=go2_mixed)")
-    load_checkpoint(cfg.ckpt)
+    load_checkpoint(cfg.ckpt, cfg)
     if s.sequences < 1 or s.normal_decisions < 1 or s.blind_decisions < 1 or s.max_decisions < 2:
         raise ConfigError("study.sequences, normal_decisions, blind_decisions must be >= 1, max_decisions >= 2")
     results = parallel_map(_sequence, [(cfg, i) for i in range(int(s.sequences))], int(s.workers),

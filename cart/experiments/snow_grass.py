@@ -106,7 +106,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     s = cfg.study
     if not cfg.ckpt:
         raise ConfigError("ckpt: required (a CART model.pt, e.g. from python train.py experiment=anymal_snow_grass)")
-    model = load_checkpoint(cfg.ckpt)
+    model = load_checkpoint(cfg.ckpt, cfg)
     if model.fusion is None:
         raise ConfigError(f"ckpt: {cfg.ckpt} has no exteroceptive encoders; the study compares vision and proprio")
     if s.calibration_runs < 1 or s.traversals < 1:

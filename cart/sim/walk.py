@@ -16,6 +16,7 @@ from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
 from cart.config.paths import CONF_DIR
+from cart.config.run_record import record_run
 from cart.config.validate import check_range, validate_world
 from cart.data.task import TraversalTask
 from cart.errors import report_errors
@@ -24,14 +25,18 @@ from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.video import FollowVideo
 
 
+def validate_walk(cfg: DictConfig) -> None:
+    validate_world(cfg)
+    check_range(cfg, "duration", 0.0, 3600.0, strict_lo=True)
+    check_range(cfg, "speed", 0.0, 3.0)
+    check_range(cfg, "alpha", 0.0, 2.0)
+    check_range(cfg, "dh", -0.2, 0.2)
+
+
 def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.0) -> dict:
     """Metrics of one fixed-command walk; ``foot_offset_y`` injects the lateral stance-foot
     offset dq (m) into the controller's foot targets (the dq-vibration study)."""
-    validate_world(cfg)
-    check_range(cfg, "duration", 0.0, strict_lo=True)
-    check_range(cfg, "speed", 0.0)
-    check_range(cfg, "alpha", 0.0, 2.0)
-    check_range(cfg, "dh", -0.2, 0.2)
+    validate_walk(cfg)
     world = world_from_config(cfg)
     task_cfg = dataclasses.replace(task_config(cfg), speed=float(cfg.speed))
     task = TraversalTask(world, controller_factory(cfg, world.robot), task_cfg,
@@ -56,6 +61,8 @@ def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.
 @report_errors
 def main(cfg: DictConfig) -> None:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
+    validate_walk(cfg)
+    record_run(cfg, out_dir)
     metrics = walk(cfg, out_dir)
     keys = ("fell", "success", "time", "distance", "roll_var", "pitch_var", "yaw_var", "roll_rate_var",
             "pitch_rate_var", "yaw_rate_var", "angular_rate_var", "slip", "tracking_error", "effort", "video")
