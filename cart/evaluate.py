@@ -14,6 +14,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
+from cart.cli import run_cli
 from cart.config.paths import CONF_DIR
 from cart.config.run_record import record_run
 from cart.config.validate import validate_world
@@ -21,6 +22,7 @@ from cart.errors import report_errors
 from cart.eval.jsonsafe import json_safe
 from cart.eval.report import (
     improvements,
+    paired_against_baselines,
     paper_targets,
     plot_profile,
     plot_rate_variance,
@@ -53,7 +55,10 @@ def report(cfg: DictConfig, rows: list[dict], out_dir: Path) -> dict:
     pooled = summarise(rows, n_boot=n_boot)
     return {"methods": {m: {k: s[k] for k in ("success_rate", "time", "angular_rate_var", "cost")}
                         for m, s in pooled.items()},
-            "avg_improvement": improvements(pooled), "targets": paper_targets(rows), "dir": str(out_dir)}
+            "avg_improvement": improvements(pooled), "targets": paper_targets(rows),
+            "paired": {b: {k: v for k, v in c.items() if k != "per_terrain"}
+                       for b, c in paired_against_baselines(rows, n_boot=n_boot).items()},
+            "dir": str(out_dir)}
 
 
 def evaluate_rows(cfg: DictConfig, out_dir: Path, progress: bool = True) -> tuple[list[dict], dict]:
@@ -79,4 +84,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_cli(main)

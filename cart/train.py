@@ -51,10 +51,25 @@ def check_run_dir(cfg: DictConfig, out_dir: Path) -> None:
                           "ckpt_path=<run>/checkpoints/last.ckpt to resume, or overwrite=true; nothing was changed")
 
 
+def check_resumable(path: Path) -> None:
+    """A Lightning checkpoint to resume from must unpickle as tensors and plain data only;
+    Lightning's own load then meets nothing else (a file that names code is refused here)."""
+    if not path.is_file():
+        raise ConfigError(f"ckpt_path: no checkpoint file at {path}")
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises assorted types; its advice (weights_only=False) is never shown
+        raise ConfigError(f"ckpt_path: {path} is not a readable Lightning checkpoint of tensors and plain data "
+                          f"({type(err).__name__})") from None
+    if not isinstance(blob, dict) or "state_dict" not in blob or "epoch" not in blob:
+        raise ConfigError(f"ckpt_path: {path} is not a Lightning training checkpoint "
+                          "(e.g. <run>/checkpoints/last.ckpt)")
+
+
 def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     L.seed_everything(int(cfg.seed), workers=True)
-    if cfg.ckpt_path and not Path(cfg.ckpt_path).is_file():
-        raise ConfigError(f"ckpt_path: no checkpoint file at {cfg.ckpt_path}")
+    if cfg.ckpt_path:
+        check_resumable(Path(cfg.ckpt_path))
     summary = generate(cfg)
     library = build_library(OmegaConf.to_object(cfg.tss))
     dm = CartDataModule(summary["dir"], batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
@@ -77,6 +92,12 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     OmegaConf.save(cfg, out_dir / "config.yaml", resolve=True)
     save_model(out_dir / "model.pt", model, OmegaConf.to_container(cfg, resolve=True), metrics)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    if cfg.selection.margins and not trainer.fast_dev_run:
+        from cart.eval.margin import choose_margin
+
+        chosen = choose_margin(cfg, out_dir / "model.pt", list(cfg.selection.margins), int(cfg.selection.trials),
+                               out_dir / "selection")
+        metrics["selection/margin"] = chosen["margin"]
     if cfg.final_eval and not trainer.fast_dev_run:
         metrics["evaluation"] = final_evaluation(cfg, out_dir)
     return metrics

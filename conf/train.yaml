@@ -16,6 +16,9 @@ overwrite: false  # true: replace a finished run in hydra.run.dir (model.pt, met
 ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
 test: true  # evaluate the best checkpoint on the validation episodes after fitting
 tags: []
+selection:  # the do-no-harm margin, chosen on validation courses after training (cart.eval.margin)
+  margins: []  # J units, e.g. [0.0, 0.02, 0.05, 0.1]; empty: margin 0 (needs model.loss.gain_weight > 0)
+  trials: 4  # per margin and scenario (the scenarios of eval: eval.terrains x eval.difficulties)
 final_eval: true  # end with python -m cart.evaluate of the saved model (eval.*), report in <run>/evaluation
 
 hydra:

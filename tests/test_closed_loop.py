@@ -102,9 +102,14 @@ def test_scenarios_resume_and_refuse_a_foreign_directory(tmp_path):
     again = _evaluate(tmp_path, *grid)
     assert again.returncode == 0, again.stderr[-3000:]
     assert (out / "results.csv").read_text() == csv_first
+    # the cut line was dropped, not joined to the next row: every line is one whole trial
+    rows = [json.loads(line)["row"] for line in (out / "trials.jsonl").read_text().splitlines()]
+    assert len(rows) == 8 and len({(r["terrain"], r["difficulty"], r["method"], r["trial"]) for r in rows}) == 8
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     foreign = _evaluate(tmp_path, *grid, "eval.conservative_alpha=0.8")
-    assert foreign.returncode != 0 and "hydra.run.dir" in foreign.stderr and "Traceback" not in foreign.stderr
-    assert (out / "results.csv").read_text() == csv_first
+    assert foreign.returncode == 2 and "hydra.run.dir" in foreign.stderr and "Traceback" not in foreign.stderr
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before  # .hydra/ included
+    assert (out / ".hydra" / "config.yaml").exists()
 
 
 def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):

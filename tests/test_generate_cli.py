@@ -95,6 +95,92 @@ def test_corrupt_shard_is_named(reference, tmp_path):
         CartDataModule(copy).setup()
 
 
+def _copy(directory: Path, to: Path) -> Path:
+    to.mkdir()
+    for p in directory.iterdir():
+        (to / p.name).write_bytes(p.read_bytes())
+    return to
+
+
+def _flip_a_cost(shard: Path) -> None:
+    """One value of ``costs`` becomes 6e37, in place, as a flipped byte on disk would make it."""
+    import h5py
+    import numpy as np
+
+    with h5py.File(shard, "r") as f:
+        offset = f["costs"].id.get_offset()
+    blob = bytearray(shard.read_bytes())
+    blob[offset + 3] = 0x7E  # the exponent byte of the first float32
+    shard.write_bytes(bytes(blob))
+    with h5py.File(shard, "r") as f:
+        assert not np.isclose(f["costs"][0, 0], 0.0) and abs(f["costs"][0, 0]) > 1e30
+
+
+def test_a_flipped_byte_is_caught_on_load_and_regenerated_on_rerun(reference, tmp_path):
+    copy = _copy(Path(reference["dir"]), tmp_path / "copy")
+    _flip_a_cost(copy / "shard_00001.h5")
+    with pytest.raises(DatasetError, match="shard_00001.h5"):
+        CartDataModule(copy).setup()
+    out = summary(run_generate("data.num_samples=12", "data.workers=1", f"data.dir={copy}"))
+    assert out["manifest_sha256"] == reference["manifest_sha256"]  # regenerated, not adopted
+    CartDataModule(copy).setup()
+
+
+def test_an_unrecorded_shard_without_manifest_is_regenerated(reference, tmp_path):
+    copy = _copy(Path(reference["dir"]), tmp_path / "copy")
+    (copy / "manifest.json").unlink()
+    _flip_a_cost(copy / "shard_00002.h5")
+    result = run_generate("data.num_samples=12", "data.workers=1", f"data.dir={copy}")
+    assert "shard_00002.h5" in result.stderr and "regenerating" in result.stderr
+    assert summary(result)["manifest_sha256"] == reference["manifest_sha256"]
+
+
+def test_a_folder_without_our_config_is_refused_untouched(reference, tmp_path):
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "shard_00000.h5").write_bytes(b"my own data")
+    result = run_generate("data.num_samples=3", f"data.dir={foreign}")
+    assert result.returncode == 2 and "not empty" in result.stderr and "Traceback" not in result.stderr
+    assert [p.name for p in foreign.iterdir()] == ["shard_00000.h5"]
+    assert (foreign / "shard_00000.h5").read_bytes() == b"my own data"
+    broken = _copy(Path(reference["dir"]), tmp_path / "broken")
+    (broken / "config.json").write_text("{not json")
+    before = {p.name: p.read_bytes() for p in broken.iterdir()}
+    result = run_generate("data.num_samples=12", f"data.dir={broken}")
+    assert result.returncode == 2 and "config.json" in result.stderr and "corrupt" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert {p.name: p.read_bytes() for p in broken.iterdir()} == before
+
+
+def test_a_damaged_image_chunk_met_while_reading_names_the_shard(reference, tmp_path):
+    import h5py
+
+    from cart.data.datamodule import LabelledRollouts, index_dataset
+
+    copy = _copy(Path(reference["dir"]), tmp_path / "copy")
+    shard = copy / "shard_00000.h5"
+    with h5py.File(shard, "r") as f:
+        start = f["rgb"].id.get_chunk_info(1).byte_offset
+    blob = bytearray(shard.read_bytes())
+    blob[start:start + 64] = bytes(64)  # zeros in the middle of a gzip stream
+    shard.write_bytes(bytes(blob))
+    _, rows, vocab = index_dataset(copy, verify=False)  # as if it broke after verification
+    data = LabelledRollouts(copy, [(f, r) for f, r, _ in rows], vocab)
+    with pytest.raises(DatasetError, match="shard_00000.h5: sample 1"):
+        data[1]
+
+
+def test_a_config_that_yields_no_sample_ends_with_the_reason(tmp_path):
+    start = time.time()
+    result = run_generate("data.num_samples=1", "data.shard_size=1", "data.workers=1", "data.warmup_decisions=60",
+                          f"data.root={tmp_path}", timeout=300)
+    assert result.returncode == 2 and "no sample in 5 episodes" in result.stderr
+    assert "data.warmup_decisions" in result.stderr and "Traceback" not in result.stderr
+    assert time.time() - start < 300
+    result = run_generate("data.num_samples=1", "physics.timestep=0.05", f"data.root={tmp_path}")
+    assert result.returncode == 2 and "physics.timestep" in result.stderr
+
+
 @pytest.mark.slow
 def test_multirun_jobs_through_submitit_local(reference, tmp_path):
     pytest.importorskip("hydra_plugins.hydra_submitit_launcher")

@@ -94,9 +94,9 @@ def test_checkpoint_loads_weights_only_and_training_resumes(tmp_path):
     first = tmp_path / "first"
     last_json(run_train(tmp_path, "debug=default", "trainer.max_epochs=2", f"hydra.run.dir={first}"))
     blob = torch.load(first / "model.pt", weights_only=True)
-    assert set(blob) == {"state_dict", "config", "metrics"}
-    model, cfg = load_model(first / "model.pt")
-    assert cfg.robot.name == "anymal" and model.sequences.shape[1] == 2
+    assert set(blob) == {"format", "state_dict", "model", "card", "config", "metrics"}
+    model, card = load_model(first / "model.pt")
+    assert card.robot == "anymal" and model.sequences.shape[1] == 2 and card.metrics["val/regret"] >= 0
     ckpt = torch.load(first / "checkpoints" / "last.ckpt", weights_only=True)
     assert ckpt["epoch"] == 1
     resumed = tmp_path / "resumed"
@@ -148,3 +148,21 @@ def test_multirun_sweep_over_sequence_length_with_joblib(tmp_path):
     # the sweep-summary callback tabulated both runs, with the swept key as a column
     table = (tmp_path / "sweep" / "sweep_summary.csv").read_text().splitlines()
     assert len(table) == 3 and "tss.seq_len" in table[0] and "val/regret" in table[0]
+
+
+def test_fall_aware_model_chooses_its_margin_on_validation_courses(tmp_path):
+    run = tmp_path / "run"
+    out = last_json(run_train(tmp_path, "debug=default", f"hydra.run.dir={run}", "model.loss.standardise=robust",
+                              "model.loss.fall_weight=1.0", "model.loss.gain_weight=1.0",
+                              "selection.margins=[0.0,0.5]", "selection.trials=1", "final_eval=false",
+                              "callbacks.closed_loop=null"))
+    assert out["selection/margin"] in (0.0, 0.5)
+    model, card = load_model(run / "model.pt")
+    assert model.heads and card.selection["chosen_on"] == "validation"
+    assert model.margin == card.selection["margin"] and len(card.selection["table"]) == 2
+    for metric in ("val/fall_regret", "val/choice_falls", "val/nominal_falls", "test/regret"):
+        assert metric in out
+    runs = sorted(p.name for p in (run / "selection").iterdir())
+    assert runs == ["margin.json", "margin_0", "margin_0.5"]
+    trials = (run / "selection" / "margin_0" / "trials.jsonl").read_text().splitlines()
+    assert trials and all('"method": "cart"' in line for line in trials)

@@ -242,6 +242,18 @@ class DataConfig:
 
 
 @dataclass
+class NoiseConfig:
+    """Sensor-level noise on the state copies the robust oracle plans from (cart.sim.state_noise)."""
+
+    joint_vel: float = 0.05  # rad/s
+    base_rate: float = 0.01  # rad/s
+    base_vel: float = 0.005  # m/s
+    height: float = 0.002  # m, base height over the ground (height-map error)
+    scale: float = 1.0  # multiplies all four: noise levels are swept with this
+    copies: int = 3  # perturbed copies per decision; each candidate's cost is averaged over them
+
+
+@dataclass
 class EvalConfig:
     """Closed-loop evaluation (cart.evaluate, the end of train.py, cart.eval.callback)."""
 
@@ -251,9 +263,13 @@ class EvalConfig:
     difficulties: list[float] | None = None  # null = [difficulty]
     # per-method model.pt for blind / vision_only (null: ckpt)
     checkpoints: dict[str, str | None] = field(default_factory=lambda: {"blind": None, "vision_only": None})
-    seed_offset: int = 1_000_000  # trial seeds start here: disjoint from the training shards' seeds
+    split: str = "test"  # course seed set: test (reported numbers) | validation (every choice: checkpoint, margin)
+    seed_offset: int = 1_000_000  # test courses: trial i is seed seed_offset + i (disjoint from training shards)
+    validation_seed_offset: int = 2_000_000  # validation courses (also the training callback's)
     max_decisions: int = 100  # 40 s per trial at 0.4 s
     workers: int = 2
     conservative_alpha: float = 0.6
     distance_horizon: float = 10.0  # s, for "distance in a fixed time"
     bootstrap: int = 1000  # resamples for the confidence intervals
+    noise: NoiseConfig = field(default_factory=NoiseConfig)  # of robust_oracle
+    margin: float | None = None  # CART's do-no-harm margin (J units); null: the one stored in the checkpoint

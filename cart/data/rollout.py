@@ -21,6 +21,7 @@ from cart.data.observations import reference_velocity_batch
 from cart.sim import measurements as meas
 from cart.sim.control.trot import TrotController, TrotInputs
 from cart.sim.robot import RobotLayout
+from cart.sim.state_noise import StateNoise, perturb
 from cart.sim.terrain.course import TerrainCourse
 from cart.tss import SequenceLibrary
 
@@ -55,11 +56,36 @@ class Brancher:
             mujoco.mj_copyData(d, self.model, self.data)
         return self._pool[:k]
 
-    def rollout(self, sequences: np.ndarray) -> Labels:
-        """Run every sequence of ``sequences`` [K, seq_len, 2] from the current state."""
+    def rollout(self, sequences: np.ndarray, noise: StateNoise | None = None, copies: int = 1,
+                rng: np.random.Generator | None = None) -> Labels:
+        """Run every sequence of ``sequences`` [K, seq_len, 2] from the current state.
+
+        With ``noise``, from ``copies`` perturbed copies of it instead (all K candidates of one
+        copy share its draw, so they are compared under the same state), and the labels are
+        each candidate's mean cost and terms over the copies; ``fell`` where most copies fell.
+        """
+        if noise is not None and copies >= 1 and not noise.is_zero:
+            if rng is None:
+                raise ValueError("rollout: noisy copies need an explicit random generator")
+            n = sequences.shape[0]
+            seeds = rng.integers(0, 2**63 - 1, size=copies)
+            labels = self._rollout(np.tile(sequences, (copies, 1, 1)),
+                                   [(slice(c * n, (c + 1) * n), int(seeds[c])) for c in range(copies)], noise)
+            return Labels(labels.costs.reshape(copies, n).mean(0), labels.terms.reshape(copies, n, -1).mean(0),
+                          labels.fell.reshape(copies, n).mean(0) > 0.5)
+        return self._rollout(sequences)
+
+    def _rollout(self, sequences: np.ndarray, blocks: list[tuple[slice, int]] | None = None,
+                 noise: StateNoise | None = None) -> Labels:
         m, lay, t, q = self.model, self.layout, self.task, self.layout.free_qpos
         k, seq_len = sequences.shape[:2]
         datas = self._branches(k)
+        for block, seed in blocks or []:
+            draw = np.random.default_rng(seed)
+            state = draw.bit_generator.state
+            for d in datas[block]:
+                draw.bit_generator.state = state  # the same perturbation for every candidate of the copy
+                perturb(d, lay, noise, draw)
         state = self.controller.get_state().repeat(k)
         acc = CostAccumulator(self.cost_cfg, lay, k)
         alive = np.ones(k, dtype=bool)
@@ -87,5 +113,6 @@ class Brancher:
         costs, terms = acc.result(seq_len * self.ticks_per_decision, fell)
         return Labels(costs.astype(np.float32), terms.astype(np.float32), fell)
 
-    def label(self, library: SequenceLibrary) -> Labels:
-        return self.rollout(library.sequences)
+    def label(self, library: SequenceLibrary, noise: StateNoise | None = None, copies: int = 1,
+              rng: np.random.Generator | None = None) -> Labels:
+        return self.rollout(library.sequences, noise, copies, rng)

@@ -57,7 +57,7 @@ class ClosedLoopEvaluation(L.Callback):
         if self.world is None:
             raise ConfigError("callbacks.closed_loop: no world config bound (train.py calls bind_world(cfg))")
         cfg = self.world.copy()
-        cfg.eval.update(seed_offset=self.seed_offset, max_decisions=self.max_decisions)
+        cfg.eval.update(split="validation", validation_seed_offset=self.seed_offset, max_decisions=self.max_decisions)
         difficulty = float(cfg.difficulty if self.difficulty is None else self.difficulty)
         was_training = pl_module.training
         rows = [run_one(cfg, TrialKey(str(cfg.terrain.name), difficulty, m, i),

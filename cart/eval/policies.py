@@ -3,7 +3,8 @@
 ``nominal`` (alpha 1, dh 0: the low-level controller alone, the paper's "Baseline"),
 ``conservative`` (a fixed slower command), ``random`` (a random library sequence),
 ``oracle`` (labels every candidate from the true simulator state and takes the cheapest:
-the best any selector over this library can do, simulation only) and ``cart`` (a trained
+the best any selector over this library can do, simulation only), ``robust_oracle`` (the
+same from a few sensor-noise copies of the state, cheapest on average) and ``cart`` (a trained
 CARTModule scoring the library from live observations; its exteroception can be masked).
 Each returns the library index it chose, or -1 for a command outside the library.
 """
@@ -19,6 +20,7 @@ import torch
 from cart.data.collect import Episode
 from cart.errors import ConfigError
 from cart.modules.cart_module import CARTModule
+from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary
 
 
@@ -62,6 +64,22 @@ class Oracle:
         return float(alpha), float(dh), k
 
 
+class RobustOracle:
+    """The oracle planning from ``copies`` copies of the state perturbed by sensor-level
+    ``noise``, taking the candidate cheapest on average: what look-ahead is worth to a robot
+    that knows its state only as well as its sensors do."""
+
+    name = "robust_oracle"
+
+    def __init__(self, library: SequenceLibrary, noise: StateNoise, copies: int) -> None:
+        self.library, self.noise, self.copies = library, noise, copies
+
+    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        k = int(np.argmin(episode.brancher.label(self.library, self.noise, self.copies, rng).costs))
+        alpha, dh = self.library.sequences[k, 0]
+        return float(alpha), float(dh), k
+
+
 def observation_batch(obs: dict) -> dict[str, torch.Tensor]:
     """An episode's live observation (S_v, S_m, S_p) as a batch of one, as the DataModule yields them."""
     rgb = torch.from_numpy(obs["rgb"].astype(np.float32) / 255.0)
@@ -79,21 +97,24 @@ class Decision(NamedTuple):
 
 
 class CartPolicy:
-    """TSS with a trained model: score the library, apply the first command of the best.
+    """TSS with a trained model: score the library, apply the first command of the chosen
+    sequence (the best score; with fall and gain heads, the lowest predicted expected cost,
+    and the nominal unless the predicted gain exceeds the margin: cart.modules.selection).
 
     ``on_decision`` (studies) receives a :class:`Decision` each time.
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
-                 on_decision: Callable[[Decision], None] | None = None) -> None:
+                 on_decision: Callable[[Decision], None] | None = None, margin: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
+        self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
 
     def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         obs = episode.observe()
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            k = int(torch.argmax(self.model.score(context)[0]))
+            k = int(self.model.decide(context, self.margin)[0])
             if self.on_decision is not None:
                 other = self.model.context(batch, mask_exteroception=not blind)
                 normal, masked = (other, context) if blind else (context, other)
@@ -102,12 +123,13 @@ class CartPolicy:
         return float(alpha), float(dh), k
 
 
-MODEL_FREE = ("nominal", "conservative", "random", "oracle")
+MODEL_FREE = ("nominal", "conservative", "random", "oracle", "robust_oracle")
 MODEL_BASED = ("cart", "blind", "vision_only")
 
 
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
-                conservative_alpha: float = 0.6) -> Policy:
+                conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
+                margin: float | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -116,9 +138,11 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
         return RandomSequence(library)
     if name == "oracle":
         return Oracle(library)
+    if name == "robust_oracle":
+        return RobustOracle(library, noise if noise is not None else StateNoise(), copies)
     if name in MODEL_BASED:
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
-        return CartPolicy(model, name)
+        return CartPolicy(model, name, margin=margin)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

@@ -12,8 +12,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from cart.eval.metrics import average_improvement  # noqa: E402
+from cart.eval.paired import paired_comparison, verdict  # noqa: E402
 
 AXES = ("roll", "pitch", "yaw")
+ORACLES = ("oracle", "robust_oracle")  # upper bounds, not baselines
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:
@@ -66,7 +68,7 @@ def improvements(summary: dict[str, dict[str, float]], method: str = "cart",
     """Average improvement (%) of ``method`` over each other method, and their mean."""
     if method not in summary:
         return {}
-    others = [m for m in summary if m not in (method, "oracle")]
+    others = [m for m in summary if m not in (method, *ORACLES)]
     per = {m: average_improvement([summary[m][metric]], summary[method][metric]) for m in others}
     if others:
         per["mean"] = average_improvement([summary[m][metric] for m in others], summary[method][metric])
@@ -139,8 +141,39 @@ def _tables(summary: dict, heading: str) -> list[str]:
     return lines + [""]
 
 
+def paired_against_baselines(rows: list[dict], method: str = "cart", n_boot: int = 1000,
+                             seed: int = 0) -> dict[str, dict]:
+    """``method`` against every baseline on the courses both drove: pooled and per terrain."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    if method not in methods:
+        return {}
+    rng = np.random.default_rng(seed)
+    out = {}
+    for base in (m for m in methods if m != method):
+        cmp = paired_comparison(rows, method, base, rng, n_boot)
+        cmp["per_terrain"] = {t: paired_comparison([r for r in rows if r["terrain"] == t], method, base, rng, n_boot)
+                              for t in dict.fromkeys(r["terrain"] for r in rows)}
+        out[base] = cmp
+    return out
+
+
+def _paired_lines(rows: list[dict], n_boot: int) -> list[str]:
+    paired = paired_against_baselines(rows, n_boot=n_boot)
+    if not paired:
+        return []
+    lines = ["## CART against each method, paired by course", "",
+             "Each course is driven by every method; the 95 % CIs resample courses as pairs. A difference is "
+             "significant when its CI excludes 0 (success) or 1 (rate-variance ratio).", ""]
+    for base, cmp in paired.items():
+        lines.append(f"- {verdict(cmp, 'cart', base)}")
+        for terrain, sub in cmp["per_terrain"].items():
+            if len(cmp["per_terrain"]) > 1:
+                lines.append(f"  - {terrain}: {verdict(sub, 'cart', base)}")
+    return lines + [""]
+
+
 def write_markdown(path: Path, rows: list[dict], title: str, n_boot: int = 1000) -> None:
-    """Pooled tables, the targets, then Table 1 and Table 2 per scenario."""
+    """Pooled tables, the targets, paired comparisons, then Table 1 and Table 2 per scenario."""
     groups = by_scenario(rows)
     lines = [f"# Closed-loop evaluation: {title}", "",
              f"Scenarios: {', '.join(scenario_label(*k) for k in groups)}; trial seeds shared by every method.", ""]
@@ -153,6 +186,7 @@ def write_markdown(path: Path, rows: list[dict], title: str, n_boot: int = 1000)
             met = bool(v >= bound if op == ">=" else v <= bound) if np.isfinite(v) else False
             lines.append(f"| {k} | {v:.3f} | {op} {bound:g} | {'yes' if met else 'no'} |")
         lines.append("")
+    lines += _paired_lines(rows, n_boot)
     if len(groups) > 1:
         lines += ["## All scenarios pooled", ""] + _tables(summarise(rows, n_boot=n_boot), "pooled")
     lines += ["## Per scenario", ""]

@@ -26,6 +26,7 @@ from cart.eval.closed_loop import run_trial
 from cart.eval.policies import MODEL_BASED, MODEL_FREE, make_policy
 from cart.modules.model_io import check_compatible, load_model
 from cart.parallel import spawn_imap
+from cart.sim.state_noise import StateNoise
 from cart.tss import build_library
 
 TRIALS_FILE = "trials.jsonl"
@@ -57,6 +58,13 @@ def scenario_config(cfg: DictConfig, terrain: str, difficulty: float) -> DictCon
     return out
 
 
+def state_noise(cfg: DictConfig) -> tuple[StateNoise, int]:
+    """The robust oracle's noise (scaled) and its number of state copies."""
+    n = cfg.eval.noise
+    noise = StateNoise(float(n.joint_vel), float(n.base_rate), float(n.base_vel), float(n.height))
+    return noise.scaled(float(n.scale)), int(n.copies)
+
+
 def checkpoint_for(cfg: DictConfig, method: str) -> str | None:
     """``eval.checkpoints[method]`` if given, else ``ckpt``; None for model-free methods."""
     if method not in MODEL_BASED:
@@ -76,6 +84,20 @@ def validate_eval(cfg: DictConfig) -> None:
     for m, path in (cfg.eval.checkpoints or {}).items():
         if path and m not in MODEL_BASED:
             raise ConfigError(f"eval.checkpoints: {m!r} is not a model-based method; allowed: {', '.join(MODEL_BASED)}")
+    if cfg.eval.split not in SPLITS:
+        raise ConfigError(f"eval.split={cfg.eval.split!r}: allowed: {', '.join(SPLITS)}")
+    test, val = int(cfg.eval.seed_offset), int(cfg.eval.validation_seed_offset)
+    if abs(test - val) < max(int(cfg.eval.trials), 100_000):
+        raise ConfigError(f"eval.validation_seed_offset={val}: must be >= 100000 away from eval.seed_offset={test}, "
+                          "so validation and test courses never overlap")
+    n = cfg.eval.noise
+    for key in ("joint_vel", "base_rate", "base_vel", "height", "scale"):
+        if n[key] < 0:
+            raise ConfigError(f"eval.noise.{key}={n[key]}: must be >= 0")
+    if not 1 <= n.copies <= 32:
+        raise ConfigError(f"eval.noise.copies={n.copies}: must be in [1, 32]")
+    if cfg.eval.margin is not None and cfg.eval.margin < 0:
+        raise ConfigError(f"eval.margin={cfg.eval.margin}: must be >= 0 (J units) or null (the checkpoint's)")
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")
     for d in cfg.eval.difficulties or []:
@@ -114,8 +136,16 @@ def course_seeds(seed: int, difficulty: float) -> EpisodeSeeds:
 
 
 def trial_seeds(cfg: DictConfig, trial: int) -> EpisodeSeeds:
-    """The same course and random stream for every method: trial i is seed seed_offset + i."""
-    return course_seeds(int(cfg.eval.seed_offset) + trial, float(cfg.difficulty))
+    """The same course and random stream for every method: trial i of the split's seed set."""
+    return course_seeds(split_offset(cfg) + trial, float(cfg.difficulty))
+
+
+SPLITS = ("test", "validation")
+
+
+def split_offset(cfg: DictConfig) -> int:
+    """First course seed of ``eval.split``: test and validation seeds never overlap (validated)."""
+    return int(cfg.eval.seed_offset if cfg.eval.split == "test" else cfg.eval.validation_seed_offset)
 
 
 def run_one(cfg: DictConfig, key: TrialKey, model=None) -> dict:
@@ -124,7 +154,9 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None) -> dict:
     library = build_library(OmegaConf.to_object(scn.tss))
     if model is None and key.method in MODEL_BASED:
         model = load_checkpoint(checkpoint_for(cfg, key.method), scn)
-    policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha))
+    margin = None if cfg.eval.margin is None else float(cfg.eval.margin)
+    policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha), *state_noise(cfg),
+                         margin=margin)
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon))

@@ -35,6 +35,7 @@ def run_study(name: str, body: Callable[[DictConfig, Path], dict]) -> None:
     from hydra.core.hydra_config import HydraConfig
 
     import cart.config.store  # noqa: F401  (registers the config schemas)
+    from cart.cli import run_cli
     from cart.config.groups import group_options
     from cart.config.paths import CONF_DIR
     from cart.config.run_record import record_run
@@ -60,4 +61,4 @@ def run_study(name: str, body: Callable[[DictConfig, Path], dict]) -> None:
         record_run(cfg, out)
         print(json.dumps(json_safe(body(cfg, out))))
 
-    main()
+    run_cli(main)

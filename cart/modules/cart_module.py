@@ -15,8 +15,9 @@ import torch
 from torch import nn
 
 from cart.modules.encoder_base import Encoder
-from cart.modules.losses import rollout_loss
+from cart.modules.losses import fall_loss, gain_loss, rollout_loss
 from cart.modules.ranking import selection_metrics
+from cart.modules.selection import select
 
 
 class CARTModule(L.LightningModule):
@@ -27,7 +28,7 @@ class CARTModule(L.LightningModule):
                  scorer: Callable[..., nn.Module] | None = None,
                  optimizer: Callable[..., torch.optim.Optimizer] | None = None,
                  loss: dict | None = None, ext_dropout: float = 0.2, seed: int = 0,
-                 class_names: dict[str, list[str]] | None = None) -> None:
+                 class_names: dict[str, list[str]] | None = None, fall_cost: float = 5.0) -> None:
         super().__init__()
         self.visual, self.mesh, self.proprio = visual, mesh, proprio
         extero = [e for e in (visual, mesh) if e is not None]
@@ -39,9 +40,15 @@ class CARTModule(L.LightningModule):
         self.register_buffer("sequences", torch.as_tensor(sequences, dtype=torch.float32))
         self.nominal_index = int(nominal_index)
         self.sequence_encoder = sequence_encoder(seq_len=self.sequences.shape[1])
-        self.scorer = scorer(context_dim=self.context_dim, sequence_dim=self.sequence_encoder.out_dim)
+        self.loss_cfg = {"kind": "listwise", "temperature": 0.5, "margin": 0.1, "standardise": "plain",
+                         "fall_weight": 0.0, "gain_weight": 0.0, "gain_scale": 0.1, **(loss or {})}
+        # the fall and gain heads exist when they are trained; selection then uses them
+        self.heads = self.loss_cfg["fall_weight"] > 0 or self.loss_cfg["gain_weight"] > 0
+        self.scorer = scorer(context_dim=self.context_dim, sequence_dim=self.sequence_encoder.out_dim,
+                             outputs=3 if self.heads else 1)
+        self.fall_cost = float(fall_cost)  # J of a fall (cost.fall_penalty): weighs predicted fall risk
+        self.margin = 0.0  # do-no-harm margin in J units; load_model sets the one chosen on validation
         self.optimizer_factory = optimizer
-        self.loss_cfg = {"kind": "listwise", "temperature": 0.5, "margin": 0.1, **(loss or {})}
         self.ext_dropout = float(ext_dropout)
         self._generator = torch.Generator().manual_seed(int(seed))
         self.class_names = class_names or {}
@@ -69,27 +76,47 @@ class CARTModule(L.LightningModule):
         return self.score(self.context(batch, mask_exteroception))
 
     def score(self, context: torch.Tensor) -> torch.Tensor:
-        """Scores [B, K] of every library sequence given contexts S_hat [B, context_dim]."""
-        return self.scorer(context, self.sequence_encoder(self.sequences))
+        """Ranking scores [B, K] of every library sequence given contexts S_hat [B, context_dim]."""
+        return self.predict(context)["score"]
+
+    def predict(self, context: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Per candidate [B, K]: ``score``; with the heads also ``fall_logit`` and ``advantage``
+        (predicted J_k - J_nominal, J units)."""
+        out = self.scorer(context, self.sequence_encoder(self.sequences))
+        if not self.heads:
+            return {"score": out}
+        return {"score": out[..., 0], "fall_logit": out[..., 1], "advantage": out[..., 2]}
+
+    def decide(self, context: torch.Tensor, margin: float | None = None) -> torch.Tensor:
+        """Chosen library index per sample [B] (cart.modules.selection; margin: the model's own)."""
+        return select(self.predict(context), self.nominal_index, self.margin if margin is None else margin,
+                      self.fall_cost)
 
     # -- training ---------------------------------------------------------------------
-    def _loss(self, scores: torch.Tensor, costs: torch.Tensor) -> torch.Tensor:
-        c = self.loss_cfg
-        return rollout_loss(c["kind"], scores, costs, c["temperature"], c["margin"])
+    def _loss(self, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        c, costs = self.loss_cfg, batch["costs"]
+        loss = rollout_loss(c["kind"], out["score"], costs, c["temperature"], c["margin"], batch.get("fell"),
+                            c["standardise"])
+        if self.heads:
+            loss = loss + c["fall_weight"] * fall_loss(out["fall_logit"], batch["fell"]) + \
+                c["gain_weight"] * gain_loss(out["advantage"], costs, self.nominal_index, c["gain_scale"])
+        return loss
 
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
         b = batch["costs"].shape[0]
         # Exteroception dropout: the blind context [0; z_p] must stay useful.
         mask = torch.rand(b, generator=self._generator) < self.ext_dropout
-        loss = self._loss(self(batch, mask.to(self.device)), batch["costs"])
+        loss = self._loss(self.predict(self.context(batch, mask.to(self.device))), batch)
         self.log("train/loss", loss, prog_bar=True, batch_size=b)
         return loss
 
     def _evaluate(self, batch: dict[str, torch.Tensor], stage: str) -> None:
-        scores = self(batch)
-        b = scores.shape[0]
-        self.log(f"{stage}/loss", self._loss(scores, batch["costs"]), batch_size=b)
-        for name, value in selection_metrics(scores, batch["costs"], self.nominal_index).items():
+        out = self.predict(self.context(batch))
+        b = out["score"].shape[0]
+        self.log(f"{stage}/loss", self._loss(out, batch), batch_size=b)
+        chosen = select(out, self.nominal_index, 0.0, self.fall_cost)  # the decision rule, margin 0
+        for name, value in selection_metrics(out["score"], batch["costs"], self.nominal_index, batch["fell"],
+                                             chosen).items():
             self._val[name].append(value.detach().cpu())
         self._val["physical"].append(batch["physical"].cpu())
 
@@ -125,8 +152,12 @@ def summarise(m: dict[str, torch.Tensor], physical_names: list[str], stage: str)
         if (m["physical"] == i).any():
             groups[f"/{name}"] = m["physical"] == i
     for suffix, sel in groups.items():
-        for key in ("top1", "regret", "spearman", "nominal_regret", "random_regret"):
+        for key in ("top1", "regret", "spearman", "nominal_regret", "random_regret", "fall_regret", "choice_falls",
+                    "nominal_falls"):
             out[f"{stage}/{key}{suffix}"] = float(m[key][sel].mean())
         nominal = m["nominal_regret"][sel].mean()
         out[f"{stage}/regret_vs_nominal{suffix}"] = float(m["regret"][sel].mean() / (nominal + 1e-9))
+        where = sel & m["nominal_falls"].bool()  # the states where the nominal command falls
+        out[f"{stage}/regret_where_nominal_falls{suffix}"] = float(m["regret"][where].mean()) if where.any() \
+            else float("nan")
     return out

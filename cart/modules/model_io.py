@@ -52,9 +52,9 @@ ALLOWED: dict[str, dict[str, type]] = {
 _ROOT = "cart.modules.cart_module.CARTModule"
 # arguments CARTModule and its parts get from code (widths, the library), never from a file
 _STRUCTURAL = {"sequences", "nominal_index", "class_names", "in_dims", "seq_len", "context_dim", "sequence_dim",
-               "optimizer"}
+               "optimizer", "outputs"}
 _LOSS_KEYS = {"kind": str, "temperature": (int, float), "margin": (int, float), "fall_weight": (int, float),
-              "gain_weight": (int, float), "gain_scale": (int, float)}
+              "gain_weight": (int, float), "gain_scale": (int, float), "standardise": str}
 
 
 class CheckpointError(ConfigError):
@@ -225,6 +225,10 @@ def load_model(path: str | Path) -> tuple[CARTModule, ModelCard]:
     except RuntimeError as err:
         first = str(err).splitlines()[1].strip() if len(str(err).splitlines()) > 1 else str(err)
         raise CheckpointError(f"ckpt: {path}: weights do not fit the stored model ({first})") from None
+    margin = card.selection.get("margin", 0.0)
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or margin < 0:
+        raise CheckpointError(f"ckpt: {path}: card.selection.margin={margin!r} must be a number >= 0")
+    model.margin = float(margin)
     return model.eval(), card
 
 
@@ -239,3 +243,14 @@ def check_compatible(card: ModelCard, robot: str, library: SequenceLibrary, imag
         if theirs != ours:
             raise CheckpointError(f"ckpt: {path} was trained with {key} = {theirs}, this run has {ours}; "
                                   "evaluate it with the config it was trained with")
+
+
+def set_selection(path: str | Path, selection: Mapping) -> None:
+    """Store selection settings (e.g. the margin chosen on validation courses) in a model.pt's card."""
+    blob = read_checkpoint(path)
+    if not isinstance(blob.get("card"), dict):
+        raise CheckpointError(f"ckpt: {path} has no card (an earlier format); retrain to store a selection")
+    blob["card"]["selection"] = _plain(dict(selection), "selection", maps=True)
+    tmp = Path(path).with_name(Path(path).name + ".tmp")
+    torch.save(blob, tmp)
+    tmp.replace(path)

@@ -15,6 +15,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
+from cart.cli import run_cli
 from cart.config.paths import CONF_DIR
 from cart.config.run_record import record_run
 from cart.config.validate import check_range, validate_world
@@ -70,4 +71,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_cli(main)

@@ -38,5 +38,10 @@ loss:
   kind: listwise  # listwise | pairwise | regression
   temperature: 0.5  # of softmax(-J / T) on per-sample standardised costs
   margin: 0.1  # pairwise: minimum standardised cost gap of a ranked pair
+  standardise: plain  # plain | robust: scale by the candidates that do not fall (cart.modules.losses)
+  fall_weight: 0.0  # > 0: a fall-probability head, trained on the `fell` labels (BCE)
+  gain_weight: 0.0  # > 0: a cost-advantage head, J_k - J_nominal in J units (Huber); selection then uses both
+  gain_scale: 0.1  # J units of the advantage loss's quadratic zone
+fall_cost: ${cost.fall_penalty}  # J of a fall: weighs the predicted fall probability in selection
 ext_dropout: 0.2  # probability of training a sample blind: c_t = 0
 seed: ${seed}

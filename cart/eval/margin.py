@@ -1,0 +1,45 @@
+"""Choosing CART's do-no-harm margin on validation courses, and storing it with the model.
+
+For each candidate margin the model drives the validation courses (``eval.split=validation``,
+never the test courses) of the evaluation's scenarios; the margin with the highest success
+rate wins, ties broken by the lower mean rollout cost. The choice and the table behind it
+go into the checkpoint's card, where the runtime policy reads it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from omegaconf import DictConfig, open_dict
+
+from cart.errors import ConfigError
+from cart.eval.report import summarise
+from cart.eval.runner import run_trials
+from cart.modules.model_io import load_model, set_selection
+
+
+def choose_margin(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int, out_dir: Path,
+                  progress: bool = True) -> dict:
+    """The chosen margin and the validation table; also stored in ``ckpt``'s card."""
+    if not margins or any(m < 0 for m in margins):
+        raise ConfigError(f"selection.margins={list(margins)}: must be a non-empty list of margins >= 0 (J units)")
+    model, _ = load_model(ckpt)
+    if not model.heads:
+        raise ConfigError("selection.margins: the model has no gain head (model.loss.gain_weight=0), so it "
+                          "predicts no gain to compare with a margin; set selection.margins=[]")
+    table = []
+    for margin in margins:
+        run = cfg.copy()
+        with open_dict(run):
+            run.ckpt = str(ckpt)
+            run.eval.update(split="validation", methods=["cart"], trials=int(trials), margin=float(margin))
+        rows = run_trials(run, out_dir / f"margin_{margin:g}", progress)
+        s = summarise(rows, n_boot=1)["cart"]
+        table.append({"margin": float(margin), "success_rate": s["success_rate"], "cost": s["cost"],
+                      "angular_rate_var": s["angular_rate_var"], "trials": len(rows)})
+    best = max(table, key=lambda r: (r["success_rate"], -r["cost"]))
+    selection = {"margin": best["margin"], "chosen_on": "validation", "table": table}
+    set_selection(ckpt, selection)
+    (out_dir / "margin.json").write_text(json.dumps(selection, indent=2))
+    return selection

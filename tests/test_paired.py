@@ -1,0 +1,74 @@
+"""Paired statistics and the course seed sets, on hand examples."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import compose
+
+from cart.data.collect import episode_seeds
+from cart.errors import ConfigError
+from cart.eval.paired import mean_ratio, paired_bootstrap, paired_comparison, success_gain_pts
+from cart.eval.runner import split_offset, trial_seeds, validate_eval
+
+
+def _rows(method, successes, rate_vars, terrain="rough"):
+    return [{"method": method, "terrain": terrain, "difficulty": 0.7, "trial": i, "success": s,
+             "angular_rate_var": v} for i, (s, v) in enumerate(zip(successes, rate_vars, strict=True))]
+
+
+def test_statistics_by_hand():
+    a, b = np.array([1, 1, 0, 1.0]), np.array([0, 1, 0, 0.0])
+    assert success_gain_pts(a, b) == pytest.approx(50.0)
+    assert mean_ratio(np.array([1.0, 3.0]), np.array([2.0, 2.0])) == pytest.approx(1.0)
+    assert mean_ratio(np.array([1.0, 1.0]), np.array([2.0, 2.0])) == pytest.approx(0.5)
+
+
+def test_a_constant_paired_difference_has_a_degenerate_interval():
+    # every course: a succeeds, b fails -> +100 points whatever the resample
+    value, lo, hi = paired_bootstrap(np.ones(8), np.zeros(8), success_gain_pts, np.random.default_rng(0), 200)
+    assert value == lo == hi == 100.0
+
+
+def test_pairing_removes_course_difficulty():
+    # b is a on every course plus 0.1 rad^2/s^2: a hard course is hard for both
+    course = np.array([0.1, 2.0, 0.3, 5.0, 0.2, 3.0, 0.4, 1.0])
+    rows = _rows("cart", [1] * 8, course) + _rows("nominal", [1] * 8, course + 0.1)
+    cmp = paired_comparison(rows, "cart", "nominal", np.random.default_rng(0), 500)
+    lo, hi = cmp["rate_var_ratio_ci95"]
+    assert cmp["courses"] == 8 and hi < 1.0 and cmp["rate_var_significant"]
+    assert cmp["success_gain_pts"] == 0.0 and not cmp["success_significant"]
+
+
+def test_success_gain_interval_on_a_hand_example():
+    # 10 courses: cart wins 4, loses 1, ties 5 -> +30 points; the CI stays within [-10, +70]
+    cart = [1, 1, 1, 1, 0, 1, 1, 0, 0, 1]
+    nominal = [0, 0, 0, 0, 1, 1, 1, 0, 0, 1]
+    rows = _rows("cart", cart, [1.0] * 10) + _rows("nominal", nominal, [1.0] * 10)
+    cmp = paired_comparison(rows, "cart", "nominal", np.random.default_rng(1), 2000)
+    assert cmp["success_gain_pts"] == pytest.approx(30.0)
+    lo, hi = cmp["success_gain_ci95"]
+    assert -10.0 <= lo < 30.0 < hi <= 70.0
+    only_common = paired_comparison(rows[:9] + rows[10:], "cart", "nominal", np.random.default_rng(1), 10)
+    assert only_common["courses"] == 9  # a course one method did not drive is left out
+
+
+def test_training_validation_and_test_course_seeds_are_disjoint():
+    cfg = compose("evaluate", "eval.trials=200")
+    test = {trial_seeds(cfg, i).terrain for i in range(200)}
+    cfg.eval.split = "validation"
+    validation = {trial_seeds(cfg, i).terrain for i in range(200)}
+    assert split_offset(cfg) == 2_000_000
+    data = compose("train").data
+    from omegaconf import OmegaConf
+
+    d = OmegaConf.to_object(data)
+    training = {episode_seeds(d, shard, ep).terrain for shard in range(64) for ep in range(40)}
+    assert not test & validation and not test & training and not validation & training
+    cfg.eval.validation_seed_offset = 1_000_050
+    with pytest.raises(ConfigError, match="never overlap"):
+        validate_eval(cfg)
+    cfg.eval.validation_seed_offset = 2_000_000
+    cfg.eval.split = "train"
+    with pytest.raises(ConfigError, match="eval.split"):
+        validate_eval(cfg)
