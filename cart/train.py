@@ -26,7 +26,7 @@ from cart.data.generation import generate
 from cart.errors import ConfigError, report_errors
 from cart.eval.jsonsafe import json_safe
 from cart.modules.cart_module import CARTModule
-from cart.modules.model_io import save_model
+from cart.modules.model_io import load_model, save_model
 from cart.tss import SequenceLibrary, build_library
 
 SWEEP_METRIC = "val/regret"
@@ -46,9 +46,10 @@ def build_model(cfg: DictConfig, library: SequenceLibrary, class_names: dict | N
 
 def check_run_dir(cfg: DictConfig, out_dir: Path) -> None:
     """A finished run is never replaced silently: resume it (ckpt_path) or say overwrite=true."""
-    if (out_dir / "model.pt").exists() and not cfg.overwrite and not cfg.ckpt_path:
+    if (out_dir / "model.pt").exists() and not (cfg.overwrite or cfg.resume or cfg.ckpt_path):
         raise ConfigError(f"hydra.run.dir: {out_dir} holds a finished run (model.pt); use a new directory, "
-                          "ckpt_path=<run>/checkpoints/last.ckpt to resume, or overwrite=true; nothing was changed")
+                          "resume=true (aggregation rounds) or ckpt_path=<run>/checkpoints/last.ckpt to continue, "
+                          "or overwrite=true; nothing was changed")
 
 
 def check_resumable(path: Path) -> None:
@@ -66,13 +67,11 @@ def check_resumable(path: Path) -> None:
                           "(e.g. <run>/checkpoints/last.ckpt)")
 
 
-def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
-    L.seed_everything(int(cfg.seed), workers=True)
-    if cfg.ckpt_path:
-        check_resumable(Path(cfg.ckpt_path))
-    summary = generate(cfg)
+def fit(cfg: DictConfig, data_dir: str, loggers: list) -> tuple[CARTModule, dict[str, float], bool]:
+    """Train CART on the dataset in ``data_dir``; the model, its validation metrics, and
+    whether this was a fast_dev_run (then nothing after training runs)."""
     library = build_library(OmegaConf.to_object(cfg.tss))
-    dm = CartDataModule(summary["dir"], batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
+    dm = CartDataModule(data_dir, batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
                         num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed))
     dm.setup()
     model = build_model(cfg, library, dm.train_set.vocab)
@@ -80,25 +79,49 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     for cb in callbacks:
         if hasattr(cb, "bind_world"):  # closed-loop callbacks drive the run's own world
             cb.bind_world(cfg)
-    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=callbacks, logger=instantiate_all(cfg.logger) or False)
+    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
     trainer.fit(model, datamodule=dm, ckpt_path=cfg.ckpt_path)
     metrics = {k: float(v) for k, v in trainer.callback_metrics.items() if k.startswith("val/")}
     best = getattr(trainer.checkpoint_callback, "best_model_path", "") if trainer.checkpoint_callback else ""
     if cfg.test and not trainer.fast_dev_run:
         tested = trainer.test(model, datamodule=dm, ckpt_path=best or None, verbose=False)
         metrics.update({k: float(v) for k, v in (tested[0] if tested else {}).items()})
+    return model, metrics, bool(trainer.fast_dev_run)
+
+
+def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
+    L.seed_everything(int(cfg.seed), workers=True)
+    if cfg.ckpt_path:
+        check_resumable(Path(cfg.ckpt_path))
+    summary = generate(cfg)
+    base = out_dir / "aggregate" / "round_00" / "model.pt"
+    loggers = instantiate_all(cfg.logger)
+    config = OmegaConf.to_container(cfg, resolve=True)
+    if cfg.resume and base.exists():  # the base model is trained: continue with the aggregation rounds
+        metrics, fast_dev_run = dict(load_model(base)[1].metrics), False
+    else:
+        model, metrics, fast_dev_run = fit(cfg, summary["dir"], loggers)
+        save_model(out_dir / "model.pt", model, config, metrics)
+    if cfg.aggregate.rounds and not fast_dev_run:
+        from cart.aggregation import run_rounds
+
+        last = run_rounds(cfg, out_dir / "model.pt" if not base.exists() else base, Path(summary["dir"]), out_dir,
+                          loggers)
+        final = json.loads((last.parent / "round.json").read_text()) if last != base else {}
+        metrics.update({k: v for k, v in final.items() if k.startswith("aggregate/")})
+        model, _ = load_model(last)
+        save_model(out_dir / "model.pt", model, config, metrics)
     if "wandb" in sys.modules and sys.modules["wandb"].run is not None:
         sys.modules["wandb"].finish()  # now, so its sign-off lines come before our summary line
     OmegaConf.save(cfg, out_dir / "config.yaml", resolve=True)
-    save_model(out_dir / "model.pt", model, OmegaConf.to_container(cfg, resolve=True), metrics)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
-    if cfg.selection.margins and not trainer.fast_dev_run:
+    if cfg.selection.margins and not fast_dev_run:
         from cart.eval.margin import choose_margin
 
         chosen = choose_margin(cfg, out_dir / "model.pt", list(cfg.selection.margins), int(cfg.selection.trials),
                                out_dir / "selection")
         metrics["selection/margin"] = chosen["margin"]
-    if cfg.final_eval and not trainer.fast_dev_run:
+    if cfg.final_eval and not fast_dev_run:
         metrics["evaluation"] = final_evaluation(cfg, out_dir)
     return metrics
 

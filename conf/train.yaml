@@ -12,10 +12,17 @@ defaults:
   - debug: null
   - override hydra/launcher: joblib  # python train.py -m ... runs jobs in parallel processes
 
+resume: false  # true: continue the run in hydra.run.dir (its aggregation rounds) instead of refusing it
 overwrite: false  # true: replace a finished run in hydra.run.dir (model.pt, metrics); else refused
 ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
 test: true  # evaluate the best checkpoint on the validation episodes after fitting
 tags: []
+aggregate:  # on-policy data aggregation after training (cart.aggregation); 0 rounds: off
+  rounds: 0
+  samples: 256  # labelled samples per round, from the states the current model reaches
+  explore: 0.2  # fraction of a round's decisions that execute a random candidate instead
+  epochs: 10  # fine-tuning epochs per round, on the base data plus every round so far
+  val_trials: 2  # closed-loop trials per method on validation courses after each round (0: none)
 selection:  # the do-no-harm margin, chosen on validation courses after training (cart.eval.margin)
   margins: []  # J units, e.g. [0.0, 0.02, 0.05, 0.1]; empty: margin 0 (needs model.loss.gain_weight > 0)
   trials: 4  # per margin and scenario (the scenarios of eval: eval.terrains x eval.difficulties)

@@ -73,7 +73,7 @@ def test_labelling_leaves_the_executed_trajectory_unchanged():
     labelled, q_labelled = run_episode(cfg, library, episode_seeds(data, 0, 1), 5, behaviour_chooser(0.5))
     executed = iter([s["executed"] for s in labelled])
     replay, q_replay = run_episode(cfg, library, episode_seeds(data, 0, 1), 5,
-                                   lambda labels, rng, k: next(executed), label=False, observe=False)
+                                   lambda labels, rng, k, obs: next(executed), label=False, observe=False)
     assert len(replay) == len(labelled)
     np.testing.assert_array_equal(q_labelled, q_replay)
 

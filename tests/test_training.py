@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -166,3 +169,40 @@ def test_fall_aware_model_chooses_its_margin_on_validation_courses(tmp_path):
     assert runs == ["margin.json", "margin_0", "margin_0.5"]
     trials = (run / "selection" / "margin_0" / "trials.jsonl").read_text().splitlines()
     assert trials and all('"method": "cart"' in line for line in trials)
+
+
+AGGREGATE = ["debug=default", "aggregate.rounds=2", "aggregate.samples=3", "aggregate.epochs=1",
+             "aggregate.val_trials=1", "final_eval=false", "callbacks.closed_loop=null", "test=false"]
+
+
+def test_aggregation_rounds_append_on_policy_samples_and_resume_after_a_kill(tmp_path):
+    whole = tmp_path / "whole"
+    out = last_json(run_train(tmp_path, *AGGREGATE, f"hydra.run.dir={whole}"))
+    assert out["aggregate/samples"] == 6 + 2 * 3
+    saved = json.loads((whole / "metrics.json").read_text())
+    assert "aggregate/closed_loop/success_rate/cart" in saved and "aggregate/val/regret" in saved
+    for r in (1, 2):
+        manifest = json.loads((whole / "aggregate" / f"round_{r:02d}" / "data" / "manifest.json").read_text())
+        assert manifest["samples"] == 3 and manifest["num_candidates"] > 1
+        spec = json.loads((whole / "aggregate" / f"round_{r:02d}" / "data" / "config.json").read_text())["spec"]
+        assert spec["aggregation"]["round"] == r and spec["aggregation"]["explore"] == 0.2
+    metrics = (whole / "csv").rglob("metrics.csv")
+    assert any("aggregate/closed_loop/success_rate/cart" in p.read_text() for p in metrics)
+    # kill -9 during round 2's labelling, then resume=true: the same round-2 data as uninterrupted
+    cut = tmp_path / "cut"
+    args = [sys.executable, "train.py", *TINY, f"data.root={tmp_path / 'data'}", *AGGREGATE, f"hydra.run.dir={cut}"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 400
+    while time.time() < deadline and not (cut / "aggregate" / "round_02" / "data" / "config.json").exists():
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert (cut / "aggregate" / "round_01" / "round.json").exists()
+    assert not (cut / "aggregate" / "round_02" / "round.json").exists()
+    refused = run_train(tmp_path, *AGGREGATE, f"hydra.run.dir={cut}")
+    assert refused.returncode == 2 and "resume=true" in refused.stderr
+    last_json(run_train(tmp_path, *AGGREGATE, f"hydra.run.dir={cut}", "resume=true"))
+    for r in (1, 2):
+        name = f"aggregate/round_{r:02d}/data/manifest.json"
+        assert (cut / name).read_text() == (whole / name).read_text()

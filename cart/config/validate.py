@@ -101,3 +101,8 @@ def validate_training(cfg: DictConfig) -> None:
     check_range(cfg, "model.ext_dropout", 0.0, 1.0)
     if OmegaConf.select(cfg, "trainer.max_epochs", default=None) is not None:
         check_range(cfg, "trainer.max_epochs", 1, 100_000, integer=True)  # -1 would mean: never stop
+    check_range(cfg, "aggregate.rounds", 0, 100, integer=True)
+    check_range(cfg, "aggregate.samples", 1, integer=True)
+    check_range(cfg, "aggregate.explore", 0.0, 1.0)
+    check_range(cfg, "aggregate.epochs", 1, 10_000, integer=True)
+    check_range(cfg, "aggregate.val_trials", 0, 10_000, integer=True)

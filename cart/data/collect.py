@@ -20,7 +20,8 @@ from cart.data.task import TraversalTask
 from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.tss import SequenceLibrary
 
-Chooser = Callable[[Labels | None, np.random.Generator, int], int]
+# (labels, behaviour random stream, K, the decision's observation) -> executed library index
+Chooser = Callable[[Labels | None, np.random.Generator, int, dict], int]
 
 
 @dataclass(frozen=True)
@@ -30,9 +31,10 @@ class EpisodeSeeds:
     behaviour: np.random.Generator
 
 
-def episode_seeds(data: DataConfig, shard: int, episode: int) -> EpisodeSeeds:
-    """Everything random about an episode, from (seed, shard, episode) alone."""
-    seq = np.random.SeedSequence([data.seed, shard, episode])
+def episode_seeds(data: DataConfig, shard: int, episode: int, stream: int = 0) -> EpisodeSeeds:
+    """Everything random about an episode, from (seed, shard, episode) alone; ``stream`` > 0
+    gives another set of courses for the same indices (each aggregation round has its own)."""
+    seq = np.random.SeedSequence([data.seed, shard, episode, stream] if stream else [data.seed, shard, episode])
     terrain_seq, difficulty_seq, behaviour_seq = seq.spawn(3)
     lo, hi = data.difficulty_range
     difficulty = float(np.random.default_rng(difficulty_seq).uniform(lo, hi))
@@ -42,7 +44,7 @@ def episode_seeds(data: DataConfig, shard: int, episode: int) -> EpisodeSeeds:
 def behaviour_chooser(p_best: float) -> Chooser:
     """Execute the best-labelled candidate with probability ``p_best``, else a random one."""
 
-    def choose(labels: Labels | None, rng: np.random.Generator, k: int) -> int:
+    def choose(labels: Labels | None, rng: np.random.Generator, k: int, observation: dict | None = None) -> int:
         explore = rng.random() >= p_best  # drawn every decision, so the stream never depends on labels
         pick = int(rng.integers(k))
         if labels is None or explore:
@@ -108,7 +110,7 @@ def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, 
             break
         sample = ep.observe() if observe else {}
         labels = ep.brancher.label(library) if label else None
-        k = choose(labels, seeds.behaviour, library.size)
+        k = choose(labels, seeds.behaviour, library.size, sample)
         if labels is not None:
             sample.update(costs=labels.costs, cost_terms=labels.terms, fell=labels.fell)
         sample.update(executed=k, step=step, difficulty=seeds.difficulty, terrain_seed=seeds.terrain)

@@ -43,6 +43,9 @@ def load_manifest(directory: Path, verify: bool = True) -> dict:
     return manifest
 
 
+_EPISODE_SPAN = 1 << 40  # > any episode id of one directory (shard * 10_000 + episode)
+
+
 class LabelledRollouts(Dataset):
     """Samples (shard, row) of one dataset; shard files open lazily in each process."""
 
@@ -129,10 +132,14 @@ def index_dataset(directory: Path, verify: bool = True) -> tuple[dict, list[tupl
 
 
 class CartDataModule(L.LightningDataModule):
-    def __init__(self, directory: str | Path, batch_size: int = 64, val_fraction: float = 0.2,
+    """One dataset directory, or several read as one (a base dataset plus the rounds that
+    on-policy aggregation appended); every directory is verified against its manifest."""
+
+    def __init__(self, directory: str | Path | list[str | Path], batch_size: int = 64, val_fraction: float = 0.2,
                  num_workers: int = 0, split_seed: int = 0, cache: bool = True) -> None:
         super().__init__()
-        self.directory = Path(directory)
+        self.directories = [Path(d) for d in (directory if isinstance(directory, (list, tuple)) else [directory])]
+        self.directory = self.directories[0]
         self.batch_size, self.val_fraction = batch_size, val_fraction
         self.num_workers, self.split_seed, self.cache = num_workers, split_seed, cache
         self.train_set: LabelledRollouts | None = None
@@ -142,7 +149,15 @@ class CartDataModule(L.LightningDataModule):
     def setup(self, stage: str | None = None) -> None:
         if self.train_set is not None:
             return
-        self.manifest, rows, vocab = index_dataset(self.directory)
+        rows, names = [], {"visual": set(), "physical": set()}
+        for i, directory in enumerate(self.directories):
+            manifest, found, vocab = index_dataset(directory)
+            self.manifest = self.manifest or manifest
+            # episode ids are unique within a directory; the directory's index makes them unique across
+            rows += [(str(directory / f), r, i * _EPISODE_SPAN + e) for f, r, e in found]
+            for key in names:
+                names[key].update(vocab[key])
+        vocab = {k: sorted(v) for k, v in names.items()}
         train_eps, val_eps = split_by_episode(np.array([e for *_, e in rows]), self.val_fraction, self.split_seed)
         pick = lambda eps: [(f, r) for f, r, e in rows if e in eps]  # noqa: E731
         self.train_set = LabelledRollouts(self.directory, pick(train_eps), vocab, self.cache)
@@ -150,8 +165,10 @@ class CartDataModule(L.LightningDataModule):
 
     def _loader(self, dataset: Dataset, shuffle: bool) -> DataLoader:
         generator = torch.Generator().manual_seed(self.split_seed)
+        # a training batch of one sample would break BatchNorm: drop it when the split leaves one
+        drop_last = shuffle and len(dataset) % self.batch_size == 1 and len(dataset) > 1
         return DataLoader(dataset, batch_size=self.batch_size, shuffle=shuffle, num_workers=self.num_workers,
-                          generator=generator, persistent_workers=self.num_workers > 0)
+                          generator=generator, persistent_workers=self.num_workers > 0, drop_last=drop_last)
 
     def train_dataloader(self) -> DataLoader:
         return self._loader(self.train_set, shuffle=True)

@@ -15,6 +15,7 @@ import multiprocessing as mp
 import os
 import queue as queue_module
 import threading
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from tqdm import tqdm
 
 from cart.config.schema import DataConfig
 from cart.config.validate import validate_labelling, warn
-from cart.data.collect import behaviour_chooser, episode_seeds, run_episode
+from cart.data.collect import Chooser, behaviour_chooser, episode_seeds, run_episode
 from cart.data.cost import validate_cost
 from cart.data.shards import DatasetError, open_shard, sha256_file, write_shard
 from cart.errors import ConfigError
@@ -189,19 +190,22 @@ def _init_worker(queue) -> None:
     os.environ["LP_NUM_THREADS"] = "1"  # software GL: one rendering thread per worker
 
 
-def generate_shard(cfg: DictConfig, shard: int, directory: str) -> tuple[int, str]:
-    """Generate shard ``shard`` (unless already complete) and return (shard, sha256)."""
+def generate_shard(cfg: DictConfig, shard: int, directory: str, behaviour: Callable[[], Chooser] | None = None,
+                   stream: int = 0) -> tuple[int, str]:
+    """Generate shard ``shard`` and return (shard, sha256). ``behaviour`` builds the chooser of
+    executed candidates in the worker (default: the labelled-best / random mix); ``stream``
+    selects another set of courses (see :func:`episode_seeds`)."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
     path = shard_path(Path(directory), shard)
     library = build_library(OmegaConf.to_object(cfg.tss))
-    choose = behaviour_chooser(data.p_best)
+    choose = behaviour() if behaviour is not None else behaviour_chooser(data.p_best)
     samples: list[dict] = []
     episode, empty = 0, 0
     while len(samples) < data.shard_size:
         if episode >= _EPISODES_PER_SHARD:
             raise ConfigError(f"data: shard {shard} needs more than {_EPISODES_PER_SHARD} episodes for "
                               f"{data.shard_size} samples; lower data.shard_size or raise data.max_decisions")
-        seeds = episode_seeds(data, shard, episode)
+        seeds = episode_seeds(data, shard, episode, stream)
         new, _ = run_episode(cfg, library, seeds, data.shard_size - len(samples), choose)
         for s in new:
             s["episode"] = shard * _EPISODES_PER_SHARD + episode
@@ -236,11 +240,17 @@ def write_manifest(directory: Path, digest: str, library: SequenceLibrary, data:
     return hashlib.sha256(blob).hexdigest()
 
 
-def generate(cfg: DictConfig, progress: bool = True) -> dict:
-    """Generate (or complete) the dataset of ``cfg``; the summary that the CLI prints."""
+def generate(cfg: DictConfig, progress: bool = True, behaviour: Callable[[], Chooser] | None = None,
+             stream: int = 0, extra_spec: dict | None = None) -> dict:
+    """Generate (or complete) the dataset of ``cfg``; the summary that the CLI prints.
+
+    ``behaviour``, ``stream`` and ``extra_spec`` serve on-policy aggregation: a picklable
+    factory of the executed-candidate chooser, the course stream, and what identifies that
+    behaviour in the dataset's spec (and so in its hash).
+    """
     data = validate_data(cfg)
     library = build_library(OmegaConf.to_object(cfg.tss))
-    spec = dataset_spec(cfg, library)
+    spec = {**dataset_spec(cfg, library), **(extra_spec or {})}
     digest = spec_hash(spec)
     directory = dataset_dir(cfg, digest)
     prepare_dir(directory, spec, digest, "data.dir" if cfg.data.dir else "data.root")
@@ -252,7 +262,8 @@ def generate(cfg: DictConfig, progress: bool = True) -> dict:
         return verified_checksum(shard_path(directory, i), data.shard_size, recorded)
 
     checksums = {i: sha for i in mine if (sha := verified(i)) is not None}  # reused, not regenerated
-    checksums.update(_run_shards(cfg, [i for i in mine if i not in checksums], directory, data, progress))
+    checksums.update(_run_shards(cfg, [i for i in mine if i not in checksums], directory, data, progress,
+                                 behaviour, stream))
     # With several jobs, whichever finds every shard present (and verified) writes the manifest.
     for i in range(num_shards):
         if i not in checksums and (sha := verified(i)) is not None:
@@ -264,8 +275,8 @@ def generate(cfg: DictConfig, progress: bool = True) -> dict:
     return {"dir": str(directory), "samples": data.shard_size * num_shards, "manifest_sha256": manifest_sha}
 
 
-def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataConfig,
-                progress: bool) -> dict[int, str]:
+def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataConfig, progress: bool,
+                behaviour: Callable[[], Chooser] | None = None, stream: int = 0) -> dict[int, str]:
     checksums: dict[int, str] = {}
     if not shards:
         return checksums
@@ -277,7 +288,7 @@ def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataC
         _init_worker(_InlineProgress(bar))
         try:
             for i in shards:
-                _, checksums[i] = generate_shard(cfg, i, str(directory))
+                _, checksums[i] = generate_shard(cfg, i, str(directory), behaviour, stream)
         finally:
             _init_worker(None)
     else:
@@ -285,7 +296,8 @@ def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataC
         pump = threading.Thread(target=_pump, args=(queue, bar, stop), daemon=True)
         pump.start()
         with ctx.Pool(data.workers, initializer=_init_worker, initargs=(queue,)) as pool:
-            for i, sha in pool.imap_unordered(_run_shard, [(cfg, i, str(directory)) for i in shards]):
+            tasks = [(cfg, i, str(directory), behaviour, stream) for i in shards]
+            for i, sha in pool.imap_unordered(_run_shard, tasks):
                 checksums[i] = sha
         stop.set()
         pump.join()

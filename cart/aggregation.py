@@ -1,0 +1,136 @@
+"""On-policy data aggregation (DAgger / AggreVaTe with the K-branch labeller as the expert).
+
+Round r drives the current model (a fraction ``aggregate.explore`` of decisions random) on
+fresh training courses (course stream r, disjoint from the base dataset's), labels every
+state it reaches with all K candidates, writes those samples as a dataset of its own in the
+usual shard format (config hash, manifest, verified resume), then fine-tunes the model on
+the base dataset plus every round so far. Each round ends with closed-loop trials on the
+validation courses and the offline metrics, logged to every logger with step = round.
+
+Layout (``<run>/aggregate/``): ``round_00/model.pt`` is the base model; round r >= 1 holds
+``data/`` (its samples), ``model.pt``, ``validation/`` (trials) and ``round.json`` (its
+metrics), written last. A round with ``round.json`` is done; a rerun after a kill resumes
+at the first round without it (its labelling resumes shard by shard).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import multiprocessing as mp
+import shutil
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+from cart.data.datamodule import CartDataModule
+from cart.data.generation import generate
+from cart.eval.policies import observation_batch
+from cart.eval.report import summarise
+from cart.eval.runner import run_trials
+from cart.modules.model_io import load_model, save_model
+
+ROUND_FILE = "round.json"
+_STREAM_BASE = 1_000  # course stream of round r: _STREAM_BASE + r (the base dataset is stream 0)
+
+
+def model_chooser(ckpt: str, explore: float):
+    """The executed-candidate chooser of a round: the model's decision, or with probability
+    ``explore`` a random candidate (built inside each labelling worker from the file)."""
+    model, _ = load_model(ckpt)
+    if mp.current_process().name != "MainProcess":
+        torch.set_num_threads(1)  # one labelling process per core already
+
+    def choose(labels, rng: np.random.Generator, k: int, observation: dict | None = None) -> int:
+        explore_now = rng.random() < explore  # drawn every decision: the stream never depends on the model
+        pick = int(rng.integers(k))
+        if explore_now or observation is None:
+            return pick
+        with torch.no_grad():
+            return int(model.decide(model.context(observation_batch(observation)))[0])
+
+    return choose
+
+
+def weights_sha(path: Path) -> str:
+    """sha256 of a model's weights alone (its file also records the run directory)."""
+    state = torch.load(path, map_location="cpu", weights_only=True)["state_dict"]
+    h = hashlib.sha256()
+    for key in sorted(state):
+        h.update(key.encode())
+        h.update(state[key].detach().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def _fit(cfg: DictConfig, model, directories: list[Path], out_dir: Path, epochs: int) -> dict[str, float]:
+    dm = CartDataModule([str(d) for d in directories], batch_size=cfg.data.batch_size,
+                        val_fraction=cfg.data.val_fraction, num_workers=cfg.data.loader_workers,
+                        split_seed=int(cfg.seed))
+    dm.setup()
+    model.class_names = {k: list(v) for k, v in dm.train_set.vocab.items()}
+    trainer_cfg = cfg.trainer.copy()
+    with open_dict(trainer_cfg):
+        trainer_cfg.update(max_epochs=int(epochs), default_root_dir=str(out_dir), enable_progress_bar=False,
+                           enable_checkpointing=False)
+        trainer_cfg.pop("fast_dev_run", None)
+    model.train()
+    trainer: L.Trainer = instantiate(trainer_cfg, logger=False, callbacks=[])
+    trainer.fit(model, datamodule=dm)
+    tested = trainer.validate(model, datamodule=dm, verbose=False)
+    return {k: float(v) for k, v in (tested[0] if tested else {}).items()}
+
+
+def _validation(cfg: DictConfig, ckpt: Path, out_dir: Path) -> dict[str, float]:
+    """Closed-loop success, rate variance and cost of cart and nominal on validation courses."""
+    if int(cfg.aggregate.val_trials) == 0:
+        return {}
+    run = cfg.copy()
+    with open_dict(run):
+        run.ckpt = str(ckpt)
+        run.eval.update(split="validation", methods=["nominal", "cart"], trials=int(cfg.aggregate.val_trials))
+    rows = run_trials(run, out_dir, progress=False)
+    summary = summarise(rows, n_boot=1)
+    return {f"closed_loop/{k}/{m}": float(s[k]) for m, s in summary.items()
+            for k in ("success_rate", "angular_rate_var", "cost")}
+
+
+def run_rounds(cfg: DictConfig, base_model: Path, base_data: Path, run_dir: Path, loggers: list) -> Path:
+    """Every round of ``cfg.aggregate`` from the base model; returns the last round's model.pt."""
+    root = run_dir / "aggregate"
+    first = root / "round_00" / "model.pt"
+    if not first.exists():
+        first.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(base_model, first)
+    current, directories = first, [base_data]
+    for r in range(1, int(cfg.aggregate.rounds) + 1):
+        rdir = root / f"round_{r:02d}"
+        data_dir = rdir / "data"
+        if (rdir / ROUND_FILE).exists():
+            current, directories = rdir / "model.pt", [*directories, data_dir]
+            continue
+        round_cfg = cfg.copy()
+        with open_dict(round_cfg):
+            round_cfg.data.update(dir=str(data_dir), num_samples=int(cfg.aggregate.samples), num_jobs=1, job=0)
+        behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore)}
+        summary = generate(round_cfg, behaviour=functools.partial(model_chooser, str(current),
+                                                                  float(cfg.aggregate.explore)),
+                           stream=_STREAM_BASE + r, extra_spec={"aggregation": behaviour})
+        directories = [*directories, Path(summary["dir"])]
+        model, _ = load_model(current)
+        offline = _fit(cfg, model, directories, rdir, int(cfg.aggregate.epochs))
+        save_model(rdir / "model.pt", model, OmegaConf.to_container(cfg, resolve=True), offline)
+        metrics = {"aggregate/samples": float(sum(json.loads((Path(d) / "manifest.json").read_text())["samples"]
+                                                  for d in directories)),
+                   **{f"aggregate/{k}": v for k, v in offline.items()},
+                   **{f"aggregate/{k}": v for k, v in _validation(cfg, rdir / "model.pt", rdir / "validation").items()}}
+        for logger in loggers:
+            logger.log_metrics(metrics, step=r)
+            logger.save()  # file loggers buffer; a round's line is on disk when the round is
+        (rdir / ROUND_FILE).write_text(json.dumps({"round": r, **metrics}, indent=2, sort_keys=True))
+        current = rdir / "model.pt"
+    return current
