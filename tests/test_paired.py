@@ -72,3 +72,29 @@ def test_training_validation_and_test_course_seeds_are_disjoint():
     cfg.eval.split = "train"
     with pytest.raises(ConfigError, match="eval.split"):
         validate_eval(cfg)
+
+
+def test_headline_numbers_on_a_hand_example():
+    from cart.eval.headline import headline_with_terrains
+
+    def rows(method, success, rate_var, cost, time, terrain):
+        axes = {f"{a}{k}_{s}": 0.0 for a in ("roll", "pitch", "yaw") for k in ("", "_rate") for s in ("mean", "var")}
+        return [{"method": method, "terrain": terrain, "difficulty": 0.7, "trial": i, "success": s,
+                 "angular_rate_var": rate_var, "cost": cost, "completion_time": time if s else float("nan"),
+                 "distance_in_time": 5.0, "slip": 0.1, **axes} for i, s in enumerate(success)]
+
+    data = []
+    for terrain in ("rough", "boxes"):
+        data += rows("nominal", [1, 0, 0, 1], 1.0, 0.4, 20.0, terrain)
+        data += rows("cart", [1, 1, 0, 1], 0.6, 0.3, 21.0, terrain)
+        data += rows("robust_oracle", [1, 1, 1, 1], 0.5, 0.2, 20.0, terrain)
+        data += rows("oracle", [1, 1, 1, 1], 0.5, 0.0, 20.0, terrain)
+    out = headline_with_terrains(data, n_boot=200)
+    assert out["success"] == {"nominal": 0.5, "cart": 0.75, "robust_oracle": 1.0, "oracle": 1.0}
+    assert out["success_gain_pts"] == pytest.approx(25.0)
+    assert out["rate_var_improvement"] == pytest.approx(40.0)
+    assert out["gap_closed"] == pytest.approx(0.5) and out["gap_closed_exact"] == pytest.approx(0.25)
+    assert out["time_ratio"] == pytest.approx(21.0 / 20.0)
+    assert set(out["per_terrain"]) == {"rough", "boxes"} and out["per_terrain"]["rough"]["success_gain_pts"] == 25.0
+    assert out["targets_met"]["rate_var_improvement"] and out["targets_met"]["gap_closed"]
+    assert out["targets_met"]["time_ratio"] and out["terrains_significantly_worse"] == []
