@@ -44,6 +44,18 @@ def build_model(cfg: DictConfig, library: SequenceLibrary, class_names: dict | N
                        nominal_index=library.nominal_index, class_names=class_names)
 
 
+def check_model_config(cfg: DictConfig) -> None:
+    """Build the model once before any work, so a bad ``model.*`` value is one line now,
+    not a traceback after labelling."""
+    try:
+        build_model(cfg, build_library(OmegaConf.to_object(cfg.tss)))
+    except ConfigError:
+        raise
+    except Exception as err:  # Hydra's instantiate wraps the constructor's TypeError / ValueError
+        cause = err.__cause__ or err
+        raise ConfigError(f"model: cannot build the model from this config: {str(cause).splitlines()[0]}") from None
+
+
 def check_run_dir(cfg: DictConfig, out_dir: Path) -> None:
     """A finished run is never replaced silently: resume it (ckpt_path) or say overwrite=true."""
     if (out_dir / "model.pt").exists() and not (cfg.overwrite or cfg.resume or cfg.ckpt_path):
@@ -143,6 +155,7 @@ def final_evaluation(cfg: DictConfig, out_dir: Path) -> dict:
 def main(cfg: DictConfig) -> float:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
     validate_training(cfg)
+    check_model_config(cfg)
     check_run_dir(cfg, out_dir)
     record_run(cfg, out_dir)
     metrics = train(cfg, out_dir)

@@ -32,6 +32,8 @@ def run(module: str, *overrides: str, cwd=ROOT) -> subprocess.CompletedProcess:
     ("cart.generate", ["tss.decision_dt=0.41"], "tss.decision_dt"),
     ("cart.generate", ["physics.timestep=abc"], "physics.timestep"),  # typed: refused while composing
     ("cart.sim.walk", ["data.batch_size=4"], "data"),  # a key the command does not have
+    ("cart.train", ["model.loss.standardise=weird"], "model.loss.standardise='weird'"),
+    ("cart.train", ["model.scorer.hidden=abc"], "model: cannot build"),
 ])
 def test_bad_value_is_one_line_with_status_2(module, overrides, needle, tmp_path):
     if module == "cart.train":

@@ -154,7 +154,7 @@ class CartDataModule(L.LightningDataModule):
             manifest, found, vocab = index_dataset(directory)
             self.manifest = self.manifest or manifest
             # episode ids are unique within a directory; the directory's index makes them unique across
-            rows += [(str(directory / f), r, i * _EPISODE_SPAN + e) for f, r, e in found]
+            rows += [(str((directory / f).resolve()), r, i * _EPISODE_SPAN + e) for f, r, e in found]
             for key in names:
                 names[key].update(vocab[key])
         vocab = {k: sorted(v) for k, v in names.items()}

@@ -15,9 +15,12 @@ import torch
 from torch import nn
 
 from cart.modules.encoder_base import Encoder
-from cart.modules.losses import fall_loss, gain_loss, rollout_loss
+from cart.modules.losses import LOSSES, STANDARDISE, fall_loss, gain_loss, rollout_loss
 from cart.modules.ranking import selection_metrics
 from cart.modules.selection import select
+
+
+LOSS_KEYS = ("kind", "temperature", "margin", "standardise", "fall_weight", "gain_weight", "gain_scale")
 
 
 class CARTModule(L.LightningModule):
@@ -42,6 +45,12 @@ class CARTModule(L.LightningModule):
         self.sequence_encoder = sequence_encoder(seq_len=self.sequences.shape[1])
         self.loss_cfg = {"kind": "listwise", "temperature": 0.5, "margin": 0.1, "standardise": "plain",
                          "fall_weight": 0.0, "gain_weight": 0.0, "gain_scale": 0.1, **(loss or {})}
+        unknown = [k for k in self.loss_cfg if k not in LOSS_KEYS]
+        if unknown:
+            raise ValueError(f"model.loss.{unknown[0]}: unknown; allowed keys: {', '.join(LOSS_KEYS)}")
+        for key, allowed in (("kind", LOSSES), ("standardise", STANDARDISE)):
+            if self.loss_cfg[key] not in allowed:
+                raise ValueError(f"model.loss.{key}={self.loss_cfg[key]!r}: allowed: {', '.join(allowed)}")
         # the fall and gain heads exist when they are trained; selection then uses them
         self.heads = self.loss_cfg["fall_weight"] > 0 or self.loss_cfg["gain_weight"] > 0
         self.scorer = scorer(context_dim=self.context_dim, sequence_dim=self.sequence_encoder.out_dim,
