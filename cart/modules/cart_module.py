@@ -19,7 +19,6 @@ from cart.modules.losses import LOSSES, STANDARDISE, fall_loss, gain_loss, rollo
 from cart.modules.ranking import selection_metrics
 from cart.modules.selection import select
 
-
 LOSS_KEYS = ("kind", "temperature", "margin", "standardise", "fall_weight", "gain_weight", "gain_scale")
 
 
