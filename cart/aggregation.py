@@ -70,7 +70,7 @@ def weights_sha(path: Path) -> str:
 def _fit(cfg: DictConfig, model, directories: list[Path], out_dir: Path, epochs: int) -> dict[str, float]:
     dm = CartDataModule([str(d) for d in directories], batch_size=cfg.data.batch_size,
                         val_fraction=cfg.data.val_fraction, num_workers=cfg.data.loader_workers,
-                        split_seed=int(cfg.seed))
+                        split_seed=int(cfg.seed), test_fraction=cfg.data.test_fraction)
     dm.setup()
     model.class_names = {k: list(v) for k, v in dm.train_set.vocab.items()}
     trainer_cfg = cfg.trainer.copy()

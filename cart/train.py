@@ -84,7 +84,8 @@ def fit(cfg: DictConfig, data_dir: str, loggers: list) -> tuple[CARTModule, dict
     whether this was a fast_dev_run (then nothing after training runs)."""
     library = build_library(OmegaConf.to_object(cfg.tss))
     dm = CartDataModule(data_dir, batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
-                        num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed))
+                        num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed),
+                        test_fraction=cfg.data.test_fraction)
     dm.setup()
     model = build_model(cfg, library, dm.train_set.vocab)
     callbacks = instantiate_all(cfg.callbacks)

@@ -15,7 +15,7 @@ defaults:
 resume: false  # true: continue the run in hydra.run.dir (its aggregation rounds) instead of refusing it
 overwrite: false  # true: replace a finished run in hydra.run.dir (model.pt, metrics); else refused
 ckpt_path: null  # resume training from this Lightning checkpoint (e.g. <run>/checkpoints/last.ckpt)
-test: true  # evaluate the best checkpoint on the validation episodes after fitting
+test: true  # after fitting, test/* of the best checkpoint on the test episodes (data.test_fraction)
 tags: []
 aggregate:  # on-policy data aggregation after training (cart.aggregation); 0 rounds: off
   rounds: 0

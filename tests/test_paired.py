@@ -98,3 +98,14 @@ def test_headline_numbers_on_a_hand_example():
     assert set(out["per_terrain"]) == {"rough", "boxes"} and out["per_terrain"]["rough"]["success_gain_pts"] == 25.0
     assert out["targets_met"]["rate_var_improvement"] and out["targets_met"]["gap_closed"]
     assert out["targets_met"]["time_ratio"] and out["terrains_significantly_worse"] == []
+
+
+def test_offline_train_validation_and_test_episodes_are_disjoint():
+    from cart.data.datamodule import split_by_episode
+
+    train, val, test = split_by_episode(np.arange(50), 0.2, seed=3, test_fraction=0.1)
+    assert len(val) == 10 and len(test) == 5 and len(train) == 35
+    assert not (train & val) and not (train & test) and not (val & test)
+    assert train | val | test == set(range(50))
+    _, val2, test2 = split_by_episode(np.arange(2), 0.5, test_fraction=0.1)
+    assert test2 is val2  # too few episodes for a test split of its own

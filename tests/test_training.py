@@ -175,6 +175,7 @@ AGGREGATE = ["debug=default", "aggregate.rounds=2", "aggregate.samples=3", "aggr
              "aggregate.val_trials=1", "final_eval=false", "callbacks.closed_loop=null", "test=false"]
 
 
+@pytest.mark.slow
 def test_aggregation_rounds_append_on_policy_samples_and_resume_after_a_kill(tmp_path):
     whole = tmp_path / "whole"
     out = last_json(run_train(tmp_path, *AGGREGATE, f"hydra.run.dir={whole}"))

@@ -237,7 +237,8 @@ class DataConfig:
     num_jobs: int = 1
     # loading
     batch_size: int = 32
-    val_fraction: float = 0.2  # of episodes, not samples: no leakage between splits
+    val_fraction: float = 0.2  # of episodes, not samples: no leakage between splits; chooses the checkpoint
+    test_fraction: float = 0.1  # of episodes, for the reported test/* metrics: never seen by any choice
     loader_workers: int = 0
 
 

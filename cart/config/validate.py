@@ -92,6 +92,10 @@ def validate_labelling(cfg: DictConfig) -> None:
     check_range(cfg, "data.warmup_decisions", 0, 10_000, integer=True)
     check_range(cfg, "data.batch_size", 1, 65_536, integer=True)
     check_range(cfg, "data.val_fraction", 0.0, 1.0, strict_lo=True, strict_hi=True)
+    check_range(cfg, "data.test_fraction", 0.0, 1.0, strict_hi=True)
+    if cfg.data.val_fraction + cfg.data.test_fraction >= 1.0:
+        raise ConfigError(f"data.val_fraction + data.test_fraction = "
+                          f"{cfg.data.val_fraction + cfg.data.test_fraction:g}: must be < 1 (training needs episodes)")
     check_range(cfg, "data.loader_workers", 0, MAX_WORKERS, integer=True)
 
 

@@ -109,14 +109,23 @@ class LabelledRollouts(Dataset):
         return state
 
 
-def split_by_episode(episodes: np.ndarray, val_fraction: float, seed: int = 0) -> tuple[set[int], set[int]]:
-    """(train, val) episode ids: a seeded shuffle of unique episodes, ``val_fraction`` to val."""
+def split_by_episode(episodes: np.ndarray, val_fraction: float, seed: int = 0, test_fraction: float = 0.0
+                     ) -> tuple[set[int], set[int], set[int]]:
+    """(train, val, test) episode ids: a seeded shuffle of unique episodes; ``val_fraction``
+    to validation (checkpoint choice), ``test_fraction`` to test (reported offline metrics).
+    With fewer than three episodes there is no separate test split: test is validation."""
     unique = np.unique(episodes)
     order = np.random.default_rng(seed).permutation(unique)
     n_val = int(round(val_fraction * len(unique)))
     if len(unique) >= 2 and val_fraction > 0:
         n_val = min(max(n_val, 1), len(unique) - 1)
-    return set(order[n_val:].tolist()), set(order[:n_val].tolist())
+    n_test = 0
+    if test_fraction > 0 and len(unique) >= 3:
+        n_test = min(max(int(round(test_fraction * len(unique))), 1), len(unique) - n_val - 1)
+        n_test = max(n_test, 0)
+    val = set(order[:n_val].tolist())
+    test = set(order[n_val:n_val + n_test].tolist()) if n_test else val
+    return set(order[n_val + n_test:].tolist()), val, test
 
 
 def index_dataset(directory: Path, verify: bool = True) -> tuple[dict, list[tuple[str, int, int]], dict]:
@@ -136,14 +145,16 @@ class CartDataModule(L.LightningDataModule):
     on-policy aggregation appended); every directory is verified against its manifest."""
 
     def __init__(self, directory: str | Path | list[str | Path], batch_size: int = 64, val_fraction: float = 0.2,
-                 num_workers: int = 0, split_seed: int = 0, cache: bool = True) -> None:
+                 num_workers: int = 0, split_seed: int = 0, cache: bool = True, test_fraction: float = 0.0) -> None:
         super().__init__()
+        self.test_fraction = test_fraction
         self.directories = [Path(d) for d in (directory if isinstance(directory, (list, tuple)) else [directory])]
         self.directory = self.directories[0]
         self.batch_size, self.val_fraction = batch_size, val_fraction
         self.num_workers, self.split_seed, self.cache = num_workers, split_seed, cache
         self.train_set: LabelledRollouts | None = None
         self.val_set: LabelledRollouts | None = None
+        self.test_set: LabelledRollouts | None = None
         self.manifest: dict = {}
 
     def setup(self, stage: str | None = None) -> None:
@@ -158,10 +169,13 @@ class CartDataModule(L.LightningDataModule):
             for key in names:
                 names[key].update(vocab[key])
         vocab = {k: sorted(v) for k, v in names.items()}
-        train_eps, val_eps = split_by_episode(np.array([e for *_, e in rows]), self.val_fraction, self.split_seed)
+        train_eps, val_eps, test_eps = split_by_episode(np.array([e for *_, e in rows]), self.val_fraction,
+                                                        self.split_seed, self.test_fraction)
         pick = lambda eps: [(f, r) for f, r, e in rows if e in eps]  # noqa: E731
         self.train_set = LabelledRollouts(self.directory, pick(train_eps), vocab, self.cache)
         self.val_set = LabelledRollouts(self.directory, pick(val_eps), vocab, self.cache)
+        self.test_set = self.val_set if test_eps is val_eps else \
+            LabelledRollouts(self.directory, pick(test_eps), vocab, self.cache)
 
     def _loader(self, dataset: Dataset, shuffle: bool) -> DataLoader:
         generator = torch.Generator().manual_seed(self.split_seed)
@@ -177,4 +191,4 @@ class CartDataModule(L.LightningDataModule):
         return self._loader(self.val_set, shuffle=False)
 
     def test_dataloader(self) -> DataLoader:
-        return self.val_dataloader()
+        return self._loader(self.test_set, shuffle=False)

@@ -2,7 +2,8 @@
 # The closed-loop setup: ANYmal on the paper's four hard terrains (box, rough, slope up,
 # slope down), trained on data that covers the evaluated difficulties (falls included),
 # with the fall-probability and cost-advantage heads, fall-robust standardisation, and
-# the do-no-harm margin chosen on validation courses; evaluated on the test courses.
+# two rounds of on-policy aggregation, and the do-no-harm margin chosen on validation
+# courses; evaluated on the test courses (benchmarks/closed_loop.py for the full table).
 defaults:
   - override /robot: anymal
   - override /terrain: hard4
@@ -17,6 +18,12 @@ model:
     gain_weight: 1.0
 trainer:
   max_epochs: 40
+aggregate:
+  rounds: 2
+  samples: 256
+  explore: 0.2
+  epochs: 10
+  val_trials: 2
 selection:
   margins: [0.0, 0.02, 0.05, 0.1]
   trials: 3
