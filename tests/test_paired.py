@@ -109,3 +109,15 @@ def test_offline_train_validation_and_test_episodes_are_disjoint():
     assert train | val | test == set(range(50))
     _, val2, test2 = split_by_episode(np.arange(2), 0.5, test_fraction=0.1)
     assert test2 is val2  # too few episodes for a test split of its own
+
+
+def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
+    from cart.eval.runner import fingerprint, model_digests
+
+    ckpt = tmp_path / "model.pt"
+    ckpt.write_bytes(b"weights")
+    cfg = compose("evaluate", f"ckpt={ckpt}", "eval.methods=[nominal,cart]")
+    plain_fp, plain = fingerprint(cfg), model_digests(cfg)
+    cfg.eval.margin = 0.05
+    assert fingerprint(cfg) == plain_fp  # nominal's trials are reused under any margin
+    assert model_digests(cfg)["cart"] != plain["cart"] and model_digests(cfg)["cart"].endswith(":margin=0.05")

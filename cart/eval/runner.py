@@ -32,7 +32,7 @@ from cart.tss import build_library
 TRIALS_FILE = "trials.jsonl"
 FINGERPRINT_FILE = "evaluation.json"
 # eval keys that choose which trials run or how they are summarised, not what a trial does
-_SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints")
+_SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin")
 
 
 @dataclass(frozen=True)
@@ -185,8 +185,10 @@ def fingerprint(cfg: DictConfig) -> str:
 
 
 def model_digests(cfg: DictConfig) -> dict[str, str]:
-    """sha256 of each model-based method's checkpoint: its trials are only reused for the same bytes."""
-    return {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest()
+    """sha256 of each model-based method's checkpoint (and the margin it runs with, when
+    ``eval.margin`` overrides the stored one): its trials are only reused for the same."""
+    margin = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
+    return {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + margin
             for m in cfg.eval.methods if m in MODEL_BASED}
 
 
