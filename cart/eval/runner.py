@@ -32,7 +32,8 @@ from cart.tss import build_library
 TRIALS_FILE = "trials.jsonl"
 FINGERPRINT_FILE = "evaluation.json"
 # eval keys that choose which trials run or how they are summarised, not what a trial does
-_SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin")
+_SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin",
+                   "noise")
 
 
 @dataclass(frozen=True)
@@ -188,8 +189,13 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
     """sha256 of each model-based method's checkpoint (and the margin it runs with, when
     ``eval.margin`` overrides the stored one): its trials are only reused for the same."""
     margin = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
-    return {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + margin
-            for m in cfg.eval.methods if m in MODEL_BASED}
+    out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + margin
+           for m in cfg.eval.methods if m in MODEL_BASED}
+    if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not
+        noise, copies = state_noise(cfg)
+        out["robust_oracle"] = f"noise:{noise.joint_vel:g},{noise.base_rate:g},{noise.base_vel:g}," \
+                               f"{noise.height:g}x{copies}"
+    return out
 
 
 def _key_of(row: dict) -> TrialKey:
