@@ -81,8 +81,11 @@ def _fit(cfg: DictConfig, model, directories: list[Path], out_dir: Path, epochs:
     model.train()
     trainer: L.Trainer = instantiate(trainer_cfg, logger=False, callbacks=[])
     trainer.fit(model, datamodule=dm)
-    tested = trainer.validate(model, datamodule=dm, verbose=False)
-    return {k: float(v) for k, v in (tested[0] if tested else {}).items()}
+    metrics = {}
+    for run in (trainer.validate, trainer.test):  # val: the round's model choice; test: episodes no choice saw
+        done = run(model, datamodule=dm, verbose=False)
+        metrics.update({k: float(v) for k, v in (done[0] if done else {}).items()})
+    return metrics
 
 
 def _validation(cfg: DictConfig, ckpt: Path, out_dir: Path) -> dict[str, float]:

@@ -1,0 +1,76 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
+"""The closed-loop ablation table: CART variants against nominal and conservative on the
+same validation courses (every choice is made there), with paired 95 % CIs and the offline
+metrics each checkpoint recorded. Writes benchmarks/results/closed_loop_ablation.json.
+
+    python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN] ... [KEY=VALUE ...]
+
+``@MARGIN`` overrides the stored do-no-harm margin (``@0``: none). The trials go to
+benchmarks/results/closed_loop_ablation_run/ (or out=DIR) and resume there; the baselines
+run once and every variant reuses them.
+"""
+
+from __future__ import annotations
+
+import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
+
+import json
+import shlex
+import sys
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+
+import cart.config.store  # noqa: F401
+from cart.errors import ConfigError
+from cart.eval.headline import headline
+from cart.eval.jsonsafe import json_safe
+from cart.eval.runner import run_trials
+from cart.modules.model_io import load_model
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes,slope_up,slope_down]", "eval.difficulties=[0.7]",
+            "eval.trials=5", "eval.split=validation", "eval.methods=[nominal,conservative,cart]"]
+_OFFLINE_KEYS = ("regret", "nominal_regret", "fall_regret", "choice_falls", "nominal_falls",
+                 "regret_where_nominal_falls", "spearman")
+OFFLINE = tuple(f"{split}/{k}" for split in ("test", "val") for k in _OFFLINE_KEYS)
+
+
+def main(argv: list[str]) -> dict:
+    out = ROOT / "benchmarks" / "results" / "closed_loop_ablation_run"
+    variants, overrides = [], []
+    for arg in argv:
+        key, _, value = arg.partition("=")
+        if key == "out":
+            out = Path(value)
+        elif "." in key or key in ("terrain", "robot", "difficulty"):
+            overrides.append(arg)
+        else:
+            ckpt, _, margin = value.partition("@")
+            variants.append((key, ckpt, margin))
+    if not variants:
+        raise ConfigError("variants: give at least one NAME=CKPT[@MARGIN]")
+    table = {}
+    for name, ckpt, margin in variants:
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            cfg = compose("evaluate", overrides=[*DEFAULTS, *overrides, f"ckpt={ckpt}",
+                                                 *([f"eval.margin={margin}"] if margin else [])])
+        rows = run_trials(cfg, out)
+        model, card = load_model(ckpt)
+        h = headline(rows, n_boot=int(cfg.eval.bootstrap))
+        table[name] = {"ckpt": ckpt, "margin": float(margin) if margin else model.margin, "heads": model.heads,
+                       **{k: h[k] for k in ("success", "success_gain_pts", "success_gain_ci95", "rate_var_ratio_ci95",
+                                            "rate_var_improvement", "cost", "angular_rate_var")},
+                       "offline": {k: card.metrics[k] for k in OFFLINE if k in card.metrics}}
+    result = {"command": shlex.join(["python", "benchmarks/closed_loop_ablation.py", *argv]),
+              "courses": "validation", "variants": table}
+    (ROOT / "benchmarks" / "results" / "closed_loop_ablation.json").write_text(json.dumps(json_safe(result), indent=2))
+    return result
+
+
+if __name__ == "__main__":
+    try:
+        print(json.dumps(json_safe(main(sys.argv[1:]))))
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
