@@ -3,7 +3,7 @@
 oracle at several sensor-noise levels, per terrain, on the validation courses (no choice
 made on test). Writes benchmarks/results/reachability.json.
 
-    python benchmarks/reachability.py [--scales 1 3] [KEY=VALUE ...]   # e.g. eval.trials=10
+    python benchmarks/reachability.py [--scales 1,3] [KEY=VALUE ...]   # e.g. eval.trials=10
 
 Trials go to benchmarks/results/reachability_run/ (or out=DIR) and resume there: one
 directory holds every scale (the robust oracle's trials are keyed by their noise).
@@ -43,7 +43,8 @@ def per_terrain(rows: list[dict]) -> dict:
 
 def main(argv: list[str]) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scales", type=float, nargs="+", default=[1.0])
+    parser.add_argument("--scales", type=lambda v: [float(x) for x in v.split(",")], default=[1.0],
+                        help="noise scales, comma-separated (eval.noise.scale)")
     args, overrides = parser.parse_known_args(argv)
     out = ROOT / "benchmarks" / "results" / "reachability_run"
     keep = []
