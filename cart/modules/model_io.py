@@ -37,7 +37,7 @@ from cart.modules.visual import VisualEncoder
 from cart.tss import SequenceLibrary, build_library
 
 FORMAT = "cart-model/2"
-RECORDED = ("model", "tss", "seed", "robot", "task")  # the parts of a run's config a checkpoint needs
+RECORDED = ("model", "tss", "seed", "robot", "task", "cost")  # the parts of a run's config a checkpoint needs
 
 # role in CARTModule -> the classes a file may name for it
 ALLOWED: dict[str, dict[str, type]] = {
