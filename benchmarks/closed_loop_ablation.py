@@ -14,21 +14,15 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
-import json
 import shlex
-import sys
-from pathlib import Path
 
-from hydra import compose, initialize_config_dir
+from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_result
 
-import cart.config.store  # noqa: F401
 from cart.errors import ConfigError
 from cart.eval.headline import headline
-from cart.eval.jsonsafe import json_safe
 from cart.eval.runner import run_trials
 from cart.modules.model_io import load_model
 
-ROOT = Path(__file__).resolve().parents[1]
 DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes,slope_up,slope_down]", "eval.difficulties=[0.7]",
             "eval.trials=5", "eval.split=validation", "eval.methods=[nominal,conservative,cart]"]
 _OFFLINE_KEYS = ("regret", "nominal_regret", "fall_regret", "choice_falls", "nominal_falls",
@@ -37,13 +31,11 @@ OFFLINE = tuple(f"{split}/{k}" for split in ("test", "val") for k in _OFFLINE_KE
 
 
 def main(argv: list[str]) -> dict:
-    out = ROOT / "benchmarks" / "results" / "closed_loop_ablation_run"
+    out, argv_rest = split_out(argv, RESULTS / "closed_loop_ablation_run")
     variants, overrides = [], []
-    for arg in argv:
+    for arg in argv_rest:
         key, _, value = arg.partition("=")
-        if key == "out":
-            out = Path(value)
-        elif "." in key or key in ("terrain", "robot", "difficulty"):
+        if "." in key or key in ("terrain", "robot", "difficulty"):
             overrides.append(arg)
         else:
             ckpt, _, margin = value.partition("@")
@@ -52,9 +44,7 @@ def main(argv: list[str]) -> dict:
         raise ConfigError("variants: give at least one NAME=CKPT[@MARGIN]")
     table = {}
     for name, ckpt, margin in variants:
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-            cfg = compose("evaluate", overrides=[*DEFAULTS, *overrides, f"ckpt={ckpt}",
-                                                 *([f"eval.margin={margin}"] if margin else [])])
+        cfg = evaluation_config([*DEFAULTS, *overrides, f"ckpt={ckpt}", *([f"eval.margin={margin}"] if margin else [])])
         rows = run_trials(cfg, out)
         model, card = load_model(ckpt)
         h = headline(rows, n_boot=int(cfg.eval.bootstrap))
@@ -64,13 +54,8 @@ def main(argv: list[str]) -> dict:
                        "offline": {k: card.metrics[k] for k in OFFLINE if k in card.metrics}}
     result = {"command": shlex.join(["python", "benchmarks/closed_loop_ablation.py", *argv]),
               "courses": "validation", "variants": table}
-    (ROOT / "benchmarks" / "results" / "closed_loop_ablation.json").write_text(json.dumps(json_safe(result), indent=2))
-    return result
+    return write_result("closed_loop_ablation", result)
 
 
 if __name__ == "__main__":
-    try:
-        print(json.dumps(json_safe(main(sys.argv[1:]))))
-    except ConfigError as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+    run(main)

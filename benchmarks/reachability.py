@@ -14,20 +14,13 @@ from __future__ import annotations
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 import argparse
-import json
 import shlex
-import sys
-from pathlib import Path
 
-from hydra import compose, initialize_config_dir
+from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_result
 
-import cart.config.store  # noqa: F401
-from cart.errors import ConfigError
-from cart.eval.jsonsafe import json_safe
 from cart.eval.report import summarise
 from cart.eval.runner import run_trials
 
-ROOT = Path(__file__).resolve().parents[1]
 DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes]", "eval.difficulties=[0.7]", "eval.trials=10",
             "eval.split=validation"]
 
@@ -46,32 +39,18 @@ def main(argv: list[str]) -> dict:
     parser.add_argument("--scales", type=lambda v: [float(x) for x in v.split(",")], default=[1.0],
                         help="noise scales, comma-separated (eval.noise.scale)")
     args, overrides = parser.parse_known_args(argv)
-    out = ROOT / "benchmarks" / "results" / "reachability_run"
-    keep = []
-    for arg in overrides:
-        if arg.startswith("out="):
-            out = Path(arg.split("=", 1)[1])
-        else:
-            keep.append(arg)
+    out, keep = split_out(overrides, RESULTS / "reachability_run")
     result = {"command": shlex.join(["python", "benchmarks/reachability.py", *argv]), "run_dir": str(out),
               "scales": {}}
     for i, scale in enumerate(args.scales):
         methods = "[nominal,oracle,robust_oracle]" if i == 0 else "[robust_oracle]"
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-            cfg = compose("evaluate", overrides=[*DEFAULTS, *keep, f"eval.methods={methods}",
-                                                 f"eval.noise.scale={scale}"])
+        cfg = evaluation_config([*DEFAULTS, *keep, f"eval.methods={methods}", f"eval.noise.scale={scale}"])
         rows = run_trials(cfg, out)
         result["scales"][f"{scale:g}"] = {"noise": {k: float(cfg.eval.noise[k]) * scale for k in
                                                     ("joint_vel", "base_rate", "base_vel", "height")},
                                           "copies": int(cfg.eval.noise.copies), "per_terrain": per_terrain(rows)}
-    path = ROOT / "benchmarks" / "results" / "reachability.json"
-    path.write_text(json.dumps(json_safe(result), indent=2))
-    return result
+    return write_result("reachability", result)
 
 
 if __name__ == "__main__":
-    try:
-        print(json.dumps(json_safe(main(sys.argv[1:]))))
-    except ConfigError as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+    run(main)

@@ -1,0 +1,48 @@
+"""What the evaluation-based benchmarks share: composing the evaluation config, writing the
+result file, and running as a command whose bad input is one line (exit status 2)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from omegaconf import DictConfig
+
+import cart.config.store  # noqa: F401
+from cart.errors import ConfigError
+from cart.eval.jsonsafe import json_safe
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+def evaluation_config(overrides: list[str]) -> DictConfig:
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose("evaluate", overrides=overrides)
+
+
+def split_out(argv: list[str], default: Path) -> tuple[Path, list[str]]:
+    """``out=DIR`` (the resumable trial directory) and the remaining arguments."""
+    out, rest = default, []
+    for arg in argv:
+        if arg.startswith("out="):
+            out = Path(arg.split("=", 1)[1])
+        else:
+            rest.append(arg)
+    return out, rest
+
+
+def write_result(name: str, result: dict) -> dict:
+    (RESULTS / f"{name}.json").write_text(json.dumps(json_safe(result), indent=2))
+    return result
+
+
+def run(main: Callable[[list[str]], dict]) -> None:
+    try:
+        print(json.dumps(json_safe(main(sys.argv[1:]))))
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
