@@ -91,3 +91,20 @@ def test_linear_probe_trains_on_a_frozen_encoder(tiny_dataset):
     assert 0.0 <= float(trainer.callback_metrics["probe/accuracy"]) <= 1.0
     for k, v in encoder.state_dict().items():  # the encoder itself, BatchNorm statistics included, is untouched
         assert torch.equal(v, frozen[k]), k
+
+
+def test_robust_labels_average_noisy_copies_deterministically():
+    from cart.data.generation import dataset_spec
+
+    cfg = compose("generate", *TINY, "data.max_decisions=2")
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    data = OmegaConf.to_object(cfg.data)
+    exact, _ = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
+    assert "label_copies" not in dataset_spec(cfg, library)["data"]  # exact-label datasets keep their hashes
+    cfg.data.label_copies = 3
+    robust, _ = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
+    again, _ = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
+    assert dataset_spec(cfg, library)["data"]["label_copies"] == 3
+    assert robust[0]["costs"].shape == exact[0]["costs"].shape
+    assert not np.allclose(robust[0]["costs"], exact[0]["costs"])  # the copies are perturbed
+    np.testing.assert_array_equal(robust[0]["costs"], again[0]["costs"])  # and drawn from the seeds alone

@@ -233,6 +233,10 @@ class DataConfig:
     max_decisions: int = 20  # per episode (8 s at 0.4 s)
     warmup_decisions: int = 1  # nominal decisions before the first sample (fills S_p)
     p_best: float = 0.5  # behaviour: execute the best-labelled candidate with this probability, else a random one
+    # robust labels: each candidate's cost averaged over this many copies of the state with
+    # sensor-level noise (eval.noise's levels x label_noise_scale); 1: exact-state labels
+    label_copies: int = 1
+    label_noise_scale: float = 1.0
     job: int = 0  # multirun sharding: this job writes shards with index % num_jobs == job
     num_jobs: int = 1
     # loading

@@ -18,6 +18,7 @@ from cart.config.schema import CostConfig, DataConfig
 from cart.data.rollout import Brancher, Labels
 from cart.data.task import TraversalTask
 from cart.sim.setup import controller_factory, task_config, world_from_config
+from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary
 
 # (labels, behaviour random stream, K, the decision's observation) -> executed library index
@@ -97,6 +98,19 @@ class Episode:
                 "proprio": self.task.proprio_window(), "visual": visual, "physical": physical}
 
 
+# The robust labels' noise levels (the robust oracle's defaults: cart.sim.state_noise).
+LABEL_NOISE = StateNoise()
+
+
+def _label(ep: Episode, library: SequenceLibrary, data: DataConfig, seeds: EpisodeSeeds, step: int) -> Labels:
+    """Exact-state labels, or with ``data.label_copies`` > 1 the mean over noisy copies (expected
+    cost under sensor noise), drawn from a stream of (terrain seed, step) alone."""
+    if data.label_copies <= 1:
+        return ep.brancher.label(library)
+    rng = np.random.default_rng([seeds.terrain, step, 7])
+    return ep.brancher.label(library, LABEL_NOISE.scaled(data.label_noise_scale), data.label_copies, rng)
+
+
 def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, max_samples: int,
                 choose: Chooser, label: bool = True, observe: bool = True) -> tuple[list[dict], np.ndarray]:
     """Samples of one episode (at most ``max_samples``) and the final qpos."""
@@ -109,7 +123,7 @@ def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, 
         if ep.done or len(samples) >= max_samples:
             break
         sample = ep.observe() if observe else {}
-        labels = ep.brancher.label(library) if label else None
+        labels = _label(ep, library, data, seeds, step) if label else None
         k = choose(labels, seeds.behaviour, library.size, sample)
         if labels is not None:
             sample.update(costs=labels.costs, cost_terms=labels.terms, fell=labels.fell)

@@ -44,6 +44,8 @@ def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     """Everything that determines a dataset's bytes (and nothing that does not, like workers)."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
     keep = ("seed", "shard_size", "difficulty_range", "max_decisions", "warmup_decisions", "p_best")
+    if data.label_copies > 1:  # only then: exact-label datasets keep the hashes they always had
+        keep += ("label_copies", "label_noise_scale")
     return {
         "robot": _container(cfg.robot), "terrain": _container(cfg.terrain), "surfaces": _container(cfg.surfaces),
         "controller": _container(cfg.controller), "physics": _container(cfg.physics), "task": _container(cfg.task),
@@ -63,7 +65,9 @@ def spec_hash(spec: dict) -> str:
 def validate_data(cfg: DictConfig) -> DataConfig:
     validate_labelling(cfg)
     data: DataConfig = OmegaConf.to_object(cfg.data)
-    checks = [("data.num_samples", data.num_samples >= 1, ">= 1"), ("data.shard_size", data.shard_size >= 1, ">= 1"),
+    checks = [("data.label_copies", 1 <= data.label_copies <= 32, "in [1, 32]"),
+              ("data.label_noise_scale", data.label_noise_scale >= 0, ">= 0"),
+              ("data.num_samples", data.num_samples >= 1, ">= 1"), ("data.shard_size", data.shard_size >= 1, ">= 1"),
               ("data.workers", data.workers >= 1, ">= 1"), ("data.max_decisions", data.max_decisions >= 1, ">= 1"),
               ("data.p_best", 0.0 <= data.p_best <= 1.0, "in [0, 1]"),
               ("data.num_jobs", data.num_jobs >= 1, ">= 1"),
