@@ -46,6 +46,15 @@ def test_round_trip_keeps_scores_and_records_the_world(tmp_path):
     assert torch.allclose(model(batch), fresh(batch))
 
 
+def test_a_checkpoint_of_the_earlier_format_still_loads(tmp_path):
+    path, *_ = _saved(tmp_path)
+    blob = torch.load(path, weights_only=True)
+    old = tmp_path / "old.pt"
+    torch.save({"state_dict": blob["state_dict"], "config": blob["config"], "metrics": {}}, old)
+    model, card = load_model(old)
+    assert card.robot == "anymal" and model.margin == 0.0 and "optimizer" in blob["config"]["model"]
+
+
 @pytest.mark.parametrize("where", ["model", "config"])
 def test_a_crafted_target_writes_nothing_and_is_refused(tmp_path, where):
     path, *_ = _saved(tmp_path)

@@ -140,7 +140,9 @@ def build_from_spec(spec: Mapping, library: SequenceLibrary, class_names: dict |
     if not isinstance(spec, Mapping) or spec.get("_target_") != _ROOT:
         raise CheckpointError(f"model._target_: a checkpoint's model must be {_ROOT}")
     parts = {role: _part(spec.get(role), role, f"model.{role}") for role in ALLOWED}
-    rest = {k: v for k, v in spec.items() if k not in ALLOWED and k not in ("_target_", "loss", "defaults")}
+    # the optimizer is training-only: never built from a file, so an earlier format's node is skipped
+    skip = ("_target_", "loss", "defaults", "optimizer")
+    rest = {k: v for k, v in spec.items() if k not in ALLOWED and k not in skip}
     kwargs = _arguments(rest, CARTModule, "model")
     return CARTModule(sequences=torch.from_numpy(library.sequences), nominal_index=library.nominal_index,
                       class_names=class_names, loss=_loss(spec.get("loss")), **parts, **kwargs)
