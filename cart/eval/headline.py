@@ -12,17 +12,10 @@ import numpy as np
 
 from cart.eval.metrics import average_improvement
 from cart.eval.paired import paired_comparison
-from cart.eval.report import summarise
+from cart.eval.report import gap_closed, summarise
 
 TARGETS = {"success_gain_pts": (">=", 5.0), "success_gain_ci95_lo": (">", 0.0), "rate_var_improvement": (">=", 30.0),
            "gap_closed": (">=", 0.5), "time_ratio": ("<=", 1.05)}
-
-
-def _gap(summary: dict, method: str, oracle: str) -> float:
-    if oracle not in summary:
-        return float("nan")
-    gap = summary["nominal"]["cost"] - summary[oracle]["cost"]
-    return (summary["nominal"]["cost"] - summary[method]["cost"]) / gap if gap > 0 else float("nan")
 
 
 def headline(rows: list[dict], method: str = "cart", seed: int = 0, n_boot: int = 1000) -> dict:
@@ -37,7 +30,7 @@ def headline(rows: list[dict], method: str = "cart", seed: int = 0, n_boot: int 
             "rate_var_improvement": average_improvement([s["nominal"]["angular_rate_var"]],
                                                         s[method]["angular_rate_var"]),
             "rate_var_ratio_ci95": cmp["rate_var_ratio_ci95"],
-            "gap_closed": _gap(s, method, "robust_oracle"), "gap_closed_exact": _gap(s, method, "oracle"),
+            "gap_closed": gap_closed(s, method, "robust_oracle"), "gap_closed_exact": gap_closed(s, method, "oracle"),
             "time_ratio": s[method]["time"] / s["nominal"]["time"],
             "cost": {m: v["cost"] for m, v in s.items()},
             "angular_rate_var": {m: v["angular_rate_var"] for m, v in s.items()}}

@@ -106,9 +106,16 @@ def paper_targets(rows: list[dict], method: str = "cart") -> dict[str, float]:
     out = {"success_gain_pts": float(np.mean(gains)), "rate_var_improvement": float(np.mean(imps)),
            "time_ratio": pooled[method]["time"] / pooled["nominal"]["time"]}
     if "oracle" in methods:
-        gap = pooled["nominal"]["cost"] - pooled["oracle"]["cost"]
-        out["gap_closed"] = (pooled["nominal"]["cost"] - pooled[method]["cost"]) / gap if gap > 0 else float("nan")
+        out["gap_closed"] = gap_closed(pooled, method, "oracle")
     return out
+
+
+def gap_closed(summary: dict, method: str, oracle: str) -> float:
+    """Share of the nominal-to-``oracle`` rollout-cost gap that ``method`` closes (NaN without a gap)."""
+    if oracle not in summary:
+        return float("nan")
+    gap = summary["nominal"]["cost"] - summary[oracle]["cost"]
+    return (summary["nominal"]["cost"] - summary[method]["cost"]) / gap if gap > 0 else float("nan")
 
 
 TARGETS = {"success_gain_pts": (">=", 5.0), "rate_var_improvement": (">=", 30.0), "time_ratio": ("<=", 1.05),
