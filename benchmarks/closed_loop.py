@@ -18,7 +18,7 @@ from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_r
 
 from cart.errors import ConfigError
 from cart.eval.headline import headline_with_terrains
-from cart.evaluate import evaluate_rows
+from cart.eval.evaluation import evaluate_rows
 
 DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes,slope_up,slope_down]", "eval.difficulties=[0.7]",
             "eval.trials=50", "eval.split=test", "eval.methods=[nominal,conservative,cart,oracle,robust_oracle]"]

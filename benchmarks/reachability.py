@@ -18,7 +18,7 @@ import shlex
 
 from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_result
 
-from cart.eval.report import summarise
+from cart.eval.statistics import method_summary
 from cart.eval.runner import run_trials
 
 DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes]", "eval.difficulties=[0.7]", "eval.trials=10",
@@ -28,7 +28,7 @@ DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes]", "eval.difficulties=[
 def per_terrain(rows: list[dict]) -> dict:
     out = {}
     for terrain in dict.fromkeys(r["terrain"] for r in rows):
-        s = summarise([r for r in rows if r["terrain"] == terrain], n_boot=1)
+        s = method_summary([r for r in rows if r["terrain"] == terrain], n_boot=1)
         out[terrain] = {m: {k: v[k] for k in ("trials", "success_rate", "cost", "angular_rate_var")}
                         for m, v in s.items()}
     return out

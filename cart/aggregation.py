@@ -31,8 +31,8 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
 from cart.eval.policies import observation_batch
-from cart.eval.report import summarise
 from cart.eval.runner import run_trials
+from cart.eval.statistics import method_summary
 from cart.modules.model_io import load_model, save_model
 
 ROUND_FILE = "round.json"
@@ -97,7 +97,7 @@ def _validation(cfg: DictConfig, ckpt: Path, out_dir: Path) -> dict[str, float]:
         run.ckpt = str(ckpt)
         run.eval.update(split="validation", methods=["nominal", "cart"], trials=int(cfg.aggregate.val_trials))
     rows = run_trials(run, out_dir, progress=False)
-    summary = summarise(rows, n_boot=1)
+    summary = method_summary(rows, n_boot=1)
     return {f"closed_loop/{k}/{m}": float(s[k]) for m, s in summary.items()
             for k in ("success_rate", "angular_rate_var", "cost")}
 

@@ -25,9 +25,10 @@ from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
 from cart.errors import ConfigError, report_errors
 from cart.eval.jsonsafe import json_safe
+from cart.modules.build import build_model
 from cart.modules.cart_module import CARTModule
 from cart.modules.model_io import load_model, save_model
-from cart.tss import SequenceLibrary, build_library
+from cart.tss import build_library
 
 SWEEP_METRIC = "val/regret"
 
@@ -37,11 +38,6 @@ def instantiate_all(node: DictConfig | None) -> list:
     if not node:
         return []
     return [instantiate(v) for v in node.values() if v is not None and "_target_" in v]
-
-
-def build_model(cfg: DictConfig, library: SequenceLibrary, class_names: dict | None = None) -> CARTModule:
-    return instantiate(cfg.model, sequences=torch.from_numpy(library.sequences),
-                       nominal_index=library.nominal_index, class_names=class_names)
 
 
 def check_model_config(cfg: DictConfig) -> None:
@@ -141,7 +137,7 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
 
 def final_evaluation(cfg: DictConfig, out_dir: Path) -> dict:
     """The saved model against the baselines (``eval``), report in ``out_dir/evaluation``."""
-    from cart.evaluate import evaluate
+    from cart.eval.evaluation import evaluate
 
     eval_cfg = cfg.copy()
     with open_dict(eval_cfg):

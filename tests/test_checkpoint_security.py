@@ -10,8 +10,8 @@ import torch
 from conftest import ROOT, compose
 from omegaconf import OmegaConf
 
+from cart.modules.build import build_model
 from cart.modules.model_io import RECORDED, CheckpointError, check_compatible, load_model, save_model
-from cart.train import build_model
 from cart.tss import build_library
 
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1"]

@@ -16,9 +16,9 @@ from cart.data.collect import episode_seeds
 from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
 from cart.eval.policies import make_policy
-from cart.eval.report import paper_targets
+from cart.eval.statistics import closed_loop_targets
+from cart.modules.build import build_model
 from cart.modules.model_io import RECORDED, save_model
-from cart.train import build_model
 from cart.tss import build_library
 
 TINY = ["terrain=rough", "tss.alphas=[0.6,0.8,1.0,1.2]", "tss.dhs=[-0.04,0.0,0.04]", "tss.seq_len=1",
@@ -141,7 +141,7 @@ def test_blind_takes_its_own_checkpoint(tmp_path):
     assert set(out["methods"]) == {"nominal", "blind"}
 
 
-def test_paper_targets_on_a_hand_example():
+def test_closed_loop_targets_on_a_hand_example():
     def row(method, terrain, success, rate_var, cost, time=10.0):
         return {"method": method, "terrain": terrain, "difficulty": 0.8, "success": success, "fell": not success,
                 "completion_time": time if success else float("nan"), "distance_in_time": 1.0, "cost": cost,
@@ -153,7 +153,7 @@ def test_paper_targets_on_a_hand_example():
             row("oracle", "rough", True, 0.4, 0.1), row("oracle", "rough", True, 0.4, 0.1),
             row("nominal", "boxes", False, 2.0, 1.0), row("cart", "boxes", False, 2.0, 1.0),
             row("oracle", "boxes", True, 1.0, 0.6)]
-    t = paper_targets(rows)
+    t = closed_loop_targets(rows)
     assert t["success_gain_pts"] == pytest.approx((50.0 + 0.0) / 2)  # rough +50 points, boxes 0, averaged
     assert t["rate_var_improvement"] == pytest.approx((50.0 + 0.0) / 2)
     assert t["time_ratio"] == pytest.approx(11.0 / 10.0)

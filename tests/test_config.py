@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import CONF, compose_walk
+from conftest import CONF, compose, compose_walk
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
@@ -36,3 +36,61 @@ def test_misspelt_key_fails_at_compose_time_naming_it():
 def test_wrongly_typed_value_fails_at_compose_time():
     with pytest.raises(ConfigCompositionException, match="kp"):
         compose_walk("robot.kp=soft")
+
+
+def _leaves(node, prefix: str = ""):
+    for key, value in node.items():
+        if key == "defaults":
+            continue
+        if isinstance(value, dict) and value:
+            yield from _leaves(value, f"{prefix}{key}.")
+        else:
+            yield f"{prefix}{key}", value
+
+
+def _schema_default(defaults: dict, dotted: str):
+    node = defaults
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return KeyError
+        node = node[part]
+    return node
+
+
+def test_yaml_states_only_what_differs_from_its_schema():
+    """One source of defaults: the dataclass schemas. A YAML value equal to its schema's
+    default is a second copy that would drift."""
+    import yaml
+
+    from cart.config.store import SCHEMAS
+
+    repeats = []
+    for group, schema in SCHEMAS.items():
+        defaults = OmegaConf.to_container(OmegaConf.structured(schema))
+        for path in sorted((CONF / group).glob("*.yaml")):
+            for dotted, value in _leaves(yaml.safe_load(path.read_text()) or {}):
+                if _schema_default(defaults, dotted) == value:
+                    repeats.append(f"{path.relative_to(CONF)}: {dotted}")
+    assert not repeats, "repeats the schema default: " + ", ".join(repeats)
+
+
+def test_a_robot_file_overrides_the_schema_and_merges_the_rest():
+    cfg = compose_walk("robot=anymal")
+    assert dict(cfg.robot.knee_sign) == {"FL": -1, "FR": -1, "HL": 1, "HR": 1}  # X stance: file + schema
+    go2 = compose_walk("robot=go2")
+    assert go2.robot.kp == 80.0 and go2.robot.camera.pos == [0.22, 0.0, 0.03]
+    assert go2.robot.camera.depth_max == RobotConfig(name="x").camera.depth_max  # from the schema
+
+
+@pytest.mark.parametrize("entry", ["train", "evaluate", "generate", "walk", "study"])
+def test_entry_configs_leave_no_value_missing(entry):
+    cfg = compose(entry)
+    OmegaConf.to_container(cfg, resolve=False, throw_on_missing=True)  # raises on a ??? value
+
+
+def test_model_input_widths_follow_the_observation_spec():
+    from cart.config.observation_spec import PROPRIO_DIM
+
+    cfg = compose("train", "task.scan_rows=6", "task.scan_cols=5")
+    assert cfg.model.mesh.in_dim == 30 and cfg.model.proprio.in_dim == PROPRIO_DIM
+    assert cfg.model.visual.in_channels == 4

@@ -14,8 +14,8 @@ from omegaconf import OmegaConf
 
 from cart.errors import ConfigError
 from cart.experiments.sweep_summary import collect
+from cart.modules.build import build_model
 from cart.modules.model_io import RECORDED, save_model
-from cart.train import build_model
 from cart.tss import build_library
 
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]

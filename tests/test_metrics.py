@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cart.eval import metrics
+from cart.sim import metrics
 
 
 def test_mean_var_and_tracking():

@@ -8,8 +8,8 @@ from conftest import compose
 
 from cart.data.collect import episode_seeds
 from cart.errors import ConfigError
+from cart.eval.eval_config import split_offset, trial_seeds, validate_eval
 from cart.eval.paired import mean_ratio, paired_bootstrap, paired_comparison, success_gain_pts
-from cart.eval.runner import split_offset, trial_seeds, validate_eval
 
 
 def _rows(method, successes, rate_vars, terrain="rough"):
@@ -112,7 +112,7 @@ def test_offline_train_validation_and_test_episodes_are_disjoint():
 
 
 def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
-    from cart.eval.runner import fingerprint, model_digests
+    from cart.eval.trial_store import fingerprint, model_digests
 
     ckpt = tmp_path / "model.pt"
     ckpt.write_bytes(b"weights")

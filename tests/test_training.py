@@ -15,9 +15,9 @@ import torch
 from conftest import CONF, ROOT, compose
 from omegaconf import OmegaConf
 
+from cart.modules.build import build_model
 from cart.modules.fusion import AttentionFusion, ConcatFusion
 from cart.modules.model_io import load_model
-from cart.train import build_model
 from cart.tss import build_library
 
 ABLATIONS = sorted(p.stem for p in (CONF / "ablation").glob("*.yaml"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from conftest import compose_walk
 
-from cart.sim.walk import walk
+from cart.sim.fixed_walk import walk
 
 ANYMAL_TERRAINS = ["flat", "rough", "slope_up", "slope_down", "boxes", "snow_grass"]
 

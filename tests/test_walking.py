@@ -5,13 +5,13 @@ import pytest
 from conftest import compose_walk
 from dm_control import composer
 
-from cart.data.observations import PROPRIO_DIM
-from cart.data.task import TraversalTask
 from cart.sim import measurements as meas
 from cart.sim.control.base import BaseCommand
+from cart.sim.fixed_walk import walk
+from cart.sim.observations import PROPRIO_DIM
 from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.snapshot import restore_snapshot, take_snapshot
-from cart.sim.walk import walk
+from cart.sim.task import TraversalTask
 
 
 def test_flat_speed_tracks_command(sim_factory):

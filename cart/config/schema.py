@@ -1,4 +1,7 @@
-"""Typed config schemas, registered in Hydra's ConfigStore.
+"""Typed config schemas, registered in Hydra's ConfigStore: the one source of defaults.
+
+Each YAML file of a schema's group (conf/robot, conf/data, ...) states only what differs
+from these defaults (tests/test_config.py fails on a value that repeats one).
 
 A typo'd key or a wrongly typed value fails at compose time with the key's name; value
 ranges (difficulty in [0, 1], positive durations, ...) are checked by ``validate_*``
@@ -150,7 +153,9 @@ class TrotConfig:
     """Model-based trot gait (see cart.sim.control.trot)."""
 
     _target_: str = "cart.sim.control.trot.TrotController"
-    period: float = 0.34  # s per gait cycle
+    # s per gait cycle: at 0.4 s ANYmal fell on difficulty-0.3 boxes in 5 of 10 seeds, at 0.34 s
+    # in 0 of 10. Per-robot values live in conf/controller_tuning/.
+    period: float = 0.34
     swing_fraction: float = 0.5
     swing_height: float = 0.19  # foot lift as a fraction of leg length (l1 + l2)
     raibert_gain: float = 0.15
@@ -171,7 +176,7 @@ class TrotConfig:
 
 @dataclass
 class TaskConfig:
-    """Point-to-point traversal episode (cart.data.task)."""
+    """Point-to-point traversal episode (cart.sim.task)."""
 
     speed: float = 0.6  # reference speed toward the goal (m/s)
     heading_gain: float = 1.0  # yaw-rate per rad of heading error toward the goal

@@ -1,4 +1,5 @@
-"""Register the schemas with Hydra's ConfigStore, so config files can extend them.
+"""Register the schemas with Hydra's ConfigStore, so config files can extend them, and the
+resolvers config files use (``${cart.input_width:mesh}``: the model's input widths).
 
 Each file in ``conf/robot``, ``conf/terrain``, ... lists ``schema`` first in its defaults:
 a misspelt key or a wrongly typed value then fails at compose time, naming the key.
@@ -7,7 +8,9 @@ a misspelt key or a wrongly typed value then fails at compose time, naming the k
 from __future__ import annotations
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import OmegaConf
 
+from cart.config.observation_spec import input_width
 from cart.config.schema import (
     CostConfig,
     DataConfig,
@@ -41,4 +44,10 @@ def register_schemas() -> None:
         cs.store(group=group, name="schema", node=node)
 
 
+def register_resolvers() -> None:
+    if not OmegaConf.has_resolver("cart.input_width"):
+        OmegaConf.register_new_resolver("cart.input_width", input_width)
+
+
 register_schemas()
+register_resolvers()

@@ -1,7 +1,7 @@
 """Data-collection episodes: at every decision, observe, label every candidate, act.
 
 One episode is a fresh course (its own terrain seed and difficulty) traversed by the
-composer :class:`~cart.data.task.TraversalTask`, stepped here with raw ``mj_step`` so
+composer :class:`~cart.sim.task.TraversalTask`, stepped here with raw ``mj_step`` so
 the main trajectory and the branch rollouts step physics the same way.
 """
 
@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from cart.config.schema import CostConfig, DataConfig
 from cart.data.rollout import Brancher, Labels
-from cart.data.task import TraversalTask
+from cart.sim.task import TraversalTask
 from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary

@@ -17,7 +17,7 @@ import numpy as np
 
 from cart.config.schema import CostConfig, TaskConfig
 from cart.data.cost import CostAccumulator
-from cart.data.observations import reference_velocity_batch
+from cart.sim.observations import reference_velocity_batch
 from cart.sim import measurements as meas
 from cart.sim.control.trot import TrotController, TrotInputs
 from cart.sim.robot import RobotLayout

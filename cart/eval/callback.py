@@ -14,9 +14,10 @@ from lightning.pytorch.loggers import WandbLogger
 from omegaconf import DictConfig
 
 from cart.errors import ConfigError
+from cart.eval.eval_config import TrialKey
 from cart.eval.policies import MODEL_FREE
-from cart.eval.report import AXES, improvements, summarise
-from cart.eval.runner import TrialKey, run_one
+from cart.eval.runner import run_one
+from cart.eval.statistics import AXES, improvements, method_summary
 
 TABLE_COLUMNS = ["method", "success_rate", "time", "angular_rate_var", "cost",
                  *(f"{a}_rate_var" for a in AXES)]
@@ -64,7 +65,7 @@ class ClosedLoopEvaluation(L.Callback):
                         model=pl_module if m == "cart" else None)
                 for m in self.methods for i in range(self.trials)]
         pl_module.train(was_training)
-        summary = summarise(rows, n_boot=1)
+        summary = method_summary(rows, n_boot=1)
         metrics = {f"{prefix}/{k}/{m}": float(s[k]) for m, s in summary.items()
                    for k in ("success_rate", "time", "angular_rate_var", "cost")}
         metrics.update({f"{prefix}/avg_improvement/{b}": v for b, v in improvements(summary).items()})

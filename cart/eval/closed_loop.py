@@ -13,10 +13,10 @@ from omegaconf import DictConfig, OmegaConf
 from cart.config.schema import CostConfig
 from cart.data.collect import Episode, EpisodeSeeds
 from cart.data.cost import CostAccumulator
-from cart.data.observations import reference_velocity_batch
-from cart.eval.metrics import episode_metrics
 from cart.eval.policies import Policy
 from cart.sim.control.trot import TrotInputs
+from cart.sim.metrics import episode_metrics
+from cart.sim.observations import reference_velocity_batch
 from cart.tss import SequenceLibrary
 
 

@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cart.eval.metrics import average_improvement
 from cart.eval.paired import paired_comparison
-from cart.eval.report import gap_closed, summarise
+from cart.eval.statistics import average_improvement, gap_closed, method_summary
 
 TARGETS = {"success_gain_pts": (">=", 5.0), "success_gain_ci95_lo": (">", 0.0), "rate_var_improvement": (">=", 30.0),
            "gap_closed": (">=", 0.5), "time_ratio": ("<=", 1.05)}
@@ -20,7 +19,7 @@ TARGETS = {"success_gain_pts": (">=", 5.0), "success_gain_ci95_lo": (">", 0.0), 
 
 def headline(rows: list[dict], method: str = "cart", seed: int = 0, n_boot: int = 1000) -> dict:
     """The numbers for ``rows`` (one scenario set); ``per_terrain`` has the same per terrain."""
-    s = summarise(rows, n_boot=1)
+    s = method_summary(rows, n_boot=1)
     if not {method, "nominal"} <= set(s):
         return {}
     cmp = paired_comparison(rows, method, "nominal", np.random.default_rng(seed), n_boot)

@@ -14,8 +14,8 @@ from pathlib import Path
 from omegaconf import DictConfig, open_dict
 
 from cart.errors import ConfigError
-from cart.eval.report import summarise
 from cart.eval.runner import run_trials
+from cart.eval.statistics import method_summary
 from cart.modules.model_io import load_model, set_selection
 
 
@@ -35,7 +35,7 @@ def choose_margin(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int
             run.ckpt = str(ckpt)
             run.eval.update(split="validation", methods=["cart"], trials=int(trials), margin=float(margin))
         rows = run_trials(run, out_dir / f"margin_{margin:g}", progress)
-        s = summarise(rows, n_boot=1)["cart"]
+        s = method_summary(rows, n_boot=1)["cart"]
         table.append({"margin": float(margin), "success_rate": s["success_rate"], "cost": s["cost"],
                       "angular_rate_var": s["angular_rate_var"], "trials": len(rows)})
     best = max(table, key=lambda r: (r["success_rate"], -r["cost"]))

@@ -17,17 +17,29 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import torch
 
-from cart.data.collect import Episode
+from cart.data.rollout import Brancher
 from cart.errors import ConfigError
 from cart.modules.cart_module import CARTModule
 from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary
 
 
+class Situation(Protocol):
+    """What a policy may consult at a decision: the robot's observation, and (the oracles only,
+    in simulation) the labeller that branches every candidate from the current state.
+    A data-collection or evaluation episode (``cart.data.collect.Episode``) is one."""
+
+    brancher: Brancher
+
+    def observe(self) -> dict:
+        """RGB-D, height scan and proprioceptive window now (the keys the DataModule yields)."""
+        ...
+
+
 class Policy(Protocol):
     name: str
 
-    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         """(alpha, dh, library index or -1) for the next decision."""
         ...
 
@@ -36,7 +48,7 @@ class FixedCommand:
     def __init__(self, name: str, alpha: float, dh: float) -> None:
         self.name, self.alpha, self.dh = name, alpha, dh
 
-    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         return self.alpha, self.dh, -1
 
 
@@ -46,7 +58,7 @@ class RandomSequence:
     def __init__(self, library: SequenceLibrary) -> None:
         self.library = library
 
-    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         k = int(rng.integers(self.library.size))
         alpha, dh = self.library.sequences[k, 0]
         return float(alpha), float(dh), k
@@ -58,7 +70,7 @@ class Oracle:
     def __init__(self, library: SequenceLibrary) -> None:
         self.library = library
 
-    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         k = int(np.argmin(episode.brancher.label(self.library).costs))
         alpha, dh = self.library.sequences[k, 0]
         return float(alpha), float(dh), k
@@ -74,7 +86,7 @@ class RobustOracle:
     def __init__(self, library: SequenceLibrary, noise: StateNoise, copies: int) -> None:
         self.library, self.noise, self.copies = library, noise, copies
 
-    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         k = int(np.argmin(episode.brancher.label(self.library, self.noise, self.copies, rng).costs))
         alpha, dh = self.library.sequences[k, 0]
         return float(alpha), float(dh), k
@@ -109,7 +121,7 @@ class CartPolicy:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
 
-    def choose(self, episode: Episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         obs = episode.observe()
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():

@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from cart.errors import ConfigError  # noqa: E402
 from cart.experiments import run_study  # noqa: E402
-from cart.eval.report import write_csv  # noqa: E402
+from cart.eval.csv_rows import write_csv  # noqa: E402
 from cart.experiments.common import markdown_table, parallel_map  # noqa: E402
 from cart.experiments.embedding import centroid_shift, tsne  # noqa: E402
 
@@ -40,7 +40,8 @@ def blind_schedule(normal: int, blind: int, n: int) -> list[bool]:
 def _sequence(args: tuple[DictConfig, int]) -> dict:
     from cart.eval.closed_loop import run_trial
     from cart.eval.policies import CartPolicy, FixedCommand
-    from cart.eval.runner import course_seeds, load_checkpoint
+    from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.eval_config import course_seeds
     from cart.tss import build_library
 
     cfg, i = args
@@ -113,7 +114,7 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
 
 
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
-    from cart.eval.runner import load_checkpoint
+    from cart.eval.checkpoints import load_checkpoint
 
     s = cfg.study
     if not cfg.ckpt:

@@ -20,14 +20,14 @@ from omegaconf import DictConfig, open_dict  # noqa: E402
 
 from cart.errors import ConfigError  # noqa: E402
 from cart.experiments import run_study  # noqa: E402
-from cart.eval.report import write_csv  # noqa: E402
+from cart.eval.csv_rows import write_csv  # noqa: E402
 from cart.experiments.common import markdown_table, parallel_map, pearson, require_list  # noqa: E402
 
 AXES = ("roll", "pitch", "yaw")
 
 
 def _walk(args: tuple[DictConfig, float, float, int]) -> dict:
-    from cart.sim.walk import walk
+    from cart.sim.fixed_walk import walk
 
     cfg, speed, dq, seed = args
     run_cfg = cfg.copy()

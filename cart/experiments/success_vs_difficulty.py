@@ -1,7 +1,7 @@
 """Paper Fig. 5: success rate per method against difficulty on box, rough, slope up, slope down.
 
 ``python -m cart.experiments.success_vs_difficulty ckpt=PATH``: the closed-loop
-evaluation (cart.evaluate) over ``eval.terrains x eval.difficulties``; adds
+evaluation (cart.eval.evaluation) over ``eval.terrains x eval.difficulties``; adds
 success_by_difficulty.csv and a success table per terrain to summary.md.
 """
 
@@ -11,8 +11,9 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from cart.eval.report import by_scenario, summarise, write_csv
-from cart.evaluate import evaluate_rows
+from cart.eval.csv_rows import write_csv
+from cart.eval.evaluation import evaluate_rows
+from cart.eval.statistics import by_scenario, method_summary
 from cart.experiments import run_study
 from cart.experiments.common import markdown_table, require_list
 
@@ -24,7 +25,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     table = [{"terrain": terrain, "difficulty": d, "method": m, "trials": s["trials"],
               "success_rate": s["success_rate"], "ci_low": s["success_ci"][0], "ci_high": s["success_ci"][1]}
              for (terrain, d), group in by_scenario(rows).items()
-             for m, s in summarise(group, n_boot=int(cfg.eval.bootstrap)).items()]
+             for m, s in method_summary(group, n_boot=int(cfg.eval.bootstrap)).items()]
     write_csv(out / "success_by_difficulty.csv", table)
     methods = list(dict.fromkeys(t["method"] for t in table))
     lines = ["", "## Success rate against difficulty (paper Fig. 5; success_vs_difficulty.png)", ""]

@@ -18,7 +18,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from cart.errors import ConfigError
-from cart.eval.report import write_csv
+from cart.eval.csv_rows import write_csv
 from cart.experiments.common import markdown_table
 
 METRICS = ("val/regret", "test/regret", "test/nominal_regret", "test/random_regret", "test/spearman", "test/top1")

@@ -139,7 +139,7 @@ class CARTModule(L.LightningModule):
             return
         m = {k: torch.cat(v) for k, v in self._val.items()}
         self._val.clear()
-        self.log_dict(summarise(m, self.class_names.get("physical", []), stage), sync_dist=True)
+        self.log_dict(ranking_log(m, self.class_names.get("physical", []), stage), sync_dist=True)
 
     def on_validation_epoch_end(self) -> None:
         self._log_epoch("val")
@@ -152,7 +152,7 @@ class CARTModule(L.LightningModule):
         return factory(self.parameters())
 
 
-def summarise(m: dict[str, torch.Tensor], physical_names: list[str], stage: str) -> dict[str, float]:
+def ranking_log(m: dict[str, torch.Tensor], physical_names: list[str], stage: str) -> dict[str, float]:
     """Overall and per-physical-class means; regret also relative to the nominal's."""
     out: dict[str, float] = {}
     groups = {"": torch.ones_like(m["physical"], dtype=torch.bool)}

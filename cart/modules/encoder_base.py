@@ -1,16 +1,17 @@
-"""What every encoder shares: a LightningModule with a known output width."""
+"""What every encoder shares: an ``nn.Module`` with a known output width and batch key."""
 
 from __future__ import annotations
 
-import lightning as L
 import torch
+from torch import nn
 
 
-class Encoder(L.LightningModule):
+class Encoder(nn.Module):
     """An ``nn.Module`` mapping one modality to an embedding of width ``out_dim``.
 
-    Each encoder is a LightningModule of its own, so it can be tested, saved and probed
-    alone (see :class:`cart.modules.probe.LinearProbe`).
+    A plain ``nn.Module``, not a LightningModule: it has no training loop of its own. Hydra
+    composes it into :class:`cart.modules.cart_module.CARTModule`, which trains it; a
+    :class:`cart.modules.probe.LinearProbe` trains a probe on any one of them alone.
     """
 
     out_dim: int

@@ -7,12 +7,11 @@ encoder off changes the fusion without a hand-kept constant. ``ConcatFusion`` is
 
 from __future__ import annotations
 
-import lightning as L
 import torch
 from torch import nn
 
 
-class AttentionFusion(L.LightningModule):
+class AttentionFusion(nn.Module):
     def __init__(self, in_dims: list[int], dim: int = 256, heads: int = 4, out_dim: int = 256) -> None:
         super().__init__()
         if not in_dims:
@@ -31,7 +30,7 @@ class AttentionFusion(L.LightningModule):
         return self.out(x.mean(dim=1))
 
 
-class ConcatFusion(L.LightningModule):
+class ConcatFusion(nn.Module):
     def __init__(self, in_dims: list[int], out_dim: int = 256) -> None:
         super().__init__()
         if not in_dims:

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import lightning as L
 import torch
 from torch import nn
 
 
-class Scorer(L.LightningModule):
+class Scorer(nn.Module):
     """``outputs`` values per candidate: 1 (the ranking score) or 3 (score, fall logit,
     cost advantage over the nominal candidate), sharing one trunk."""
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import lightning as L
 import torch
 from torch import nn
 
 
-class SequenceEncoder(L.LightningModule):
+class SequenceEncoder(nn.Module):
     def __init__(self, seq_len: int, hidden: int = 64, out_dim: int = 64) -> None:
         super().__init__()
         self.out_dim = out_dim

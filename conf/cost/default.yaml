@@ -13,8 +13,5 @@ defaults:
   - schema
   - _self_
 
-w_dq: 1.0
-w_track: 1.0
-w_effort: 0.2
-tracking: reference
-fall_penalty: 5.0
+# Every value is the schema's default (CostConfig in cart/config/schema.py, the one source of defaults);
+# list here only what should differ. `python train.py --cfg job` prints the composed values.

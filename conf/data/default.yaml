@@ -3,11 +3,5 @@ defaults:
   - schema
   - _self_
 
-root: data
-num_samples: 512
-shard_size: 32
-workers: 2
-seed: 0
-difficulty_range: [0.0, 0.6]
-max_decisions: 20  # 8 s episodes: more courses per dataset
-p_best: 0.5
+# Every value is the schema's default (DataConfig in cart/config/schema.py, the one source of defaults);
+# list here only what should differ. `python train.py --cfg job` prints the composed values.

@@ -7,17 +7,17 @@ defaults:
 _target_: cart.modules.cart_module.CARTModule
 visual:
   _target_: cart.modules.visual.VisualEncoder
-  in_channels: 4
+  in_channels: ${cart.input_width:visual}  # input widths follow the observation spec
   channels: [32, 64, 128]
   out_dim: 256
 mesh:
   _target_: cart.modules.mesh.MeshEncoder
-  in_dim: 128
+  in_dim: ${cart.input_width:mesh}  # task.scan_rows x task.scan_cols
   hidden: 256
   out_dim: 256
 proprio:
   _target_: cart.modules.proprio.ProprioEncoder
-  in_dim: 57
+  in_dim: ${cart.input_width:proprio}  # one S_p row (cart.config.observation_spec)
   hidden: 128
   out_dim: 256
 sequence_encoder:

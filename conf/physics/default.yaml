@@ -3,6 +3,5 @@ defaults:
   - schema
   - _self_
 
-timestep: 0.002
-control_substeps: 10
-integrator: implicitfast
+# Every value is the schema's default (PhysicsConfig in cart/config/schema.py, the one source of defaults);
+# list here only what should differ. `python train.py --cfg job` prints the composed values.

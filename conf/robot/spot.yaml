@@ -4,7 +4,6 @@ defaults:
   - _self_
 
 name: spot
-source: builtin
 trunk_size: [0.85, 0.24, 0.18]
 trunk_mass: 16.5
 hip_offset: [0.29785, 0.055]
@@ -15,14 +14,11 @@ foot_radius: 0.036
 hip_mass: 1.68
 thigh_mass: 2.34
 shank_mass: 0.35
-link_radius: 0.035
 abad_range: [-0.785, 0.785]
 hip_range: [-0.9, 2.29]
 knee_range: [-2.79, -0.25]
-knee_sign: {FL: -1, FR: -1, HL: -1, HR: -1}
 kp: 250.0
 kv: 6.0
 torque_limit: 130.0
 armature: 0.03
-h0: 0.5
-camera: {pos: [0.43, 0.0, 0.03], pitch_deg: 35.0, fovy_deg: 70.0, depth_max: 4.0}
+camera: {pos: [0.43, 0.0, 0.03]}

@@ -1,8 +1,7 @@
-# Point-to-point traversal (cart.data.task.TraversalTask).
+# Point-to-point traversal (cart.sim.task.TraversalTask).
 defaults:
   - schema
   - _self_
 
-speed: 0.6
-image_height: 72
-image_width: 128
+# Every value is the schema's default (TaskConfig in cart/config/schema.py, the one source of defaults);
+# list here only what should differ. `python train.py --cfg job` prints the composed values.

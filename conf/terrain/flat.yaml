@@ -3,5 +3,4 @@ defaults:
   - _self_
 
 name: flat
-kinds: [flat]
 surfaces: [{visual: concrete, physical: concrete}]

@@ -5,8 +5,6 @@ defaults:
   - _self_
 
 name: snow_grass
-kinds: [flat]
-order: cycle
 surfaces:
   - {visual: snow, physical: snow}
   - {visual: grass, physical: grass}

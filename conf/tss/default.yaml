@@ -4,9 +4,5 @@ defaults:
   - schema
   - _self_
 
-alphas: [0.6, 0.8, 1.0, 1.2]
-dhs: [-0.04, 0.0, 0.04]
-seq_len: 2
-patterns: [constant, ramp]
-step_at: 1
-decision_dt: 0.4
+# Every value is the schema's default (TssConfig in cart/config/schema.py, the one source of defaults);
+# list here only what should differ. `python train.py --cfg job` prints the composed values.

@@ -11,16 +11,11 @@ import math
 import mujoco
 import numpy as np
 
+from cart.config.observation_spec import PROPRIO_DIM, PROPRIO_FIELDS  # noqa: F401  (the layout proprio_row writes)
 from cart.sim import measurements as meas
 from cart.sim.control.base import BaseCommand
 from cart.sim.robot import RobotLayout
 from cart.sim.terrain.course import TerrainCourse
-
-PROPRIO_FIELDS = {  # name -> width; the order of one S_p row
-    "joint_pos": 12, "joint_vel": 12, "joint_torque": 12, "base_angvel": 3, "projected_gravity": 3,
-    "base_linvel": 3, "foot_contact": 4, "foot_slip": 4, "command": 4,
-}
-PROPRIO_DIM = sum(PROPRIO_FIELDS.values())
 
 
 def reference_velocity(data: mujoco.MjData, layout: RobotLayout, speed: float, heading_gain: float,

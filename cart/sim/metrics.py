@@ -47,7 +47,7 @@ def distance_in_time(t: np.ndarray, x: np.ndarray, horizon: float) -> float:
 
 def episode_metrics(log: dict[str, np.ndarray], dt: float, success: bool, fell: bool,
                     distance_horizon: float = 10.0) -> dict[str, float]:
-    """The paper's per-run numbers from a traversal log (see :class:`cart.data.task.EpisodeLog`)."""
+    """The paper's per-run numbers from a traversal log (see :class:`cart.sim.task.EpisodeLog`)."""
     rpy_mean, rpy_var = mean_var(log["rpy"])
     rate_mean, rate_var = mean_var(log["angvel"])
     t = log["t"]
@@ -68,16 +68,3 @@ def episode_metrics(log: dict[str, np.ndarray], dt: float, success: bool, fell: 
         out[f"{axis}_rate_mean"], out[f"{axis}_rate_var"] = float(rate_mean[i]), float(rate_var[i])
     out["angular_rate_var"] = float(np.mean(rate_var))
     return out
-
-
-def average_improvement(baseline_means: list[float] | np.ndarray, cart_mean: float) -> float:
-    """The paper's Avg. Improvement (%) = (1/M) sum_i (X_i - X_CART) / X_i x 100 over M baselines.
-
-    For metrics where lower is better (angular-rate variance, time); a baseline mean of 0
-    has no defined relative improvement and makes the result NaN.
-    """
-    x = np.asarray(baseline_means, dtype=float)
-    if x.size == 0:
-        raise ValueError("average_improvement: needs at least one baseline")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return float(np.mean((x - cart_mean) / x) * 100.0)

@@ -18,8 +18,8 @@ from dm_control.composer.observation import observable
 from dm_env import specs
 
 from cart.config.schema import TaskConfig
-from cart.data import observations as obs
 from cart.sim import measurements as meas
+from cart.sim import observations as obs
 from cart.sim.control.base import BaseCommand, LowLevelController
 from cart.sim.rendering import RgbdCamera
 from cart.sim.robot import RobotLayout

@@ -1,0 +1,111 @@
+"""An evaluation directory's record: ``evaluation.json`` (the config's fingerprint) and
+``trials.jsonl`` (one finished trial per line, with the checkpoint digest it ran with).
+
+A rerun into the same directory skips what is there, so an interrupted evaluation resumes;
+a rerun with another checkpoint reuses only the model-free methods' trials; a directory
+holding another config's evaluation is refused, untouched. Rows are read as data.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from cart.errors import ConfigError
+from cart.eval.eval_config import TrialKey, checkpoint_for, state_noise
+from cart.eval.policies import MODEL_BASED, MODEL_FREE
+
+TRIALS_FILE = "trials.jsonl"
+FINGERPRINT_FILE = "evaluation.json"
+# eval keys that choose which trials run or how they are summarised, not what a trial does
+_SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin",
+                   "noise")
+
+
+def fingerprint(cfg: DictConfig) -> str:
+    """What makes a model-free trial's result: the config minus the trial selection."""
+    spec = OmegaConf.to_container(cfg, resolve=True)
+    for k in _SELECTION_KEYS:
+        spec["eval"].pop(k, None)
+    spec.pop("ckpt", None)
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
+
+
+def model_digests(cfg: DictConfig) -> dict[str, str]:
+    """sha256 of each model-based method's checkpoint (and the margin it runs with, when
+    ``eval.margin`` overrides the stored one): its trials are only reused for the same."""
+    margin = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
+    out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + margin
+           for m in cfg.eval.methods if m in MODEL_BASED}
+    if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not
+        noise, copies = state_noise(cfg)
+        out["robust_oracle"] = f"noise:{noise.joint_vel:g},{noise.base_rate:g},{noise.base_vel:g}," \
+                               f"{noise.height:g}x{copies}"
+    return out
+
+
+def _key_of(row: dict) -> TrialKey:
+    return TrialKey(row["terrain"], float(row["difficulty"]), row["method"], int(row["trial"]))
+
+
+def check_directory(cfg: DictConfig, out_dir: Path) -> None:
+    """Refuse (reading only) a directory that holds another config's evaluation."""
+    fp = out_dir / FINGERPRINT_FILE
+    if not fp.exists():
+        return
+    try:
+        stored = json.loads(fp.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        stored = None
+    if not isinstance(stored, dict) or not isinstance(stored.get("fingerprint"), str):
+        raise ConfigError(f"hydra.run.dir: {fp} is corrupt or not a CART evaluation record; "
+                          "use a new directory (nothing there was changed)")
+    if stored["fingerprint"] != fingerprint(cfg):
+        raise ConfigError(f"hydra.run.dir: {out_dir} holds an evaluation of another config; "
+                          "use a new directory (nothing there was changed)")
+
+
+def _plain_row(row) -> bool:
+    """A trials.jsonl row is data: its keys and the types of the ones the runner relies on."""
+    def plain(v) -> bool:
+        return v is None or isinstance(v, (bool, int, float, str)) or (
+            isinstance(v, list) and all(plain(x) for x in v))
+    return (isinstance(row, dict) and isinstance(row.get("terrain"), str) and row.get("method") in MODEL_FREE +
+            MODEL_BASED and isinstance(row.get("trial"), int) and isinstance(row.get("difficulty"), (int, float))
+            and all(isinstance(k, str) and plain(v) for k, v in row.items()))
+
+
+def _cut_partial_line(path: Path) -> None:
+    """Drop a last line cut short by a kill, so the next row starts on a line of its own."""
+    blob = path.read_bytes()
+    if blob and not blob.endswith(b"\n"):
+        with open(path, "r+b") as f:
+            f.truncate(blob.rfind(b"\n") + 1)
+
+
+def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
+    """Finished trials of this config in ``out_dir`` (model-based ones only for the same
+    checkpoint bytes, so a new model reuses the baselines' trials); another config's
+    evaluation there is refused."""
+    fp = out_dir / FINGERPRINT_FILE
+    if not fp.exists():
+        out_dir.mkdir(parents=True, exist_ok=True)
+        fp.write_text(json.dumps({"fingerprint": digest}))
+    done: dict[TrialKey, dict] = {}
+    path = out_dir / TRIALS_FILE
+    if path.exists():
+        _cut_partial_line(path)
+        for line in path.read_text().splitlines():
+            try:
+                entry = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # damaged: that trial runs again
+            if not isinstance(entry, dict) or not _plain_row(entry.get("row")):
+                continue
+            row = entry["row"]
+            if entry.get("model") == models.get(row["method"]):
+                done[_key_of(row)] = row
+    return done

@@ -1,0 +1,49 @@
+"""One walk with a fixed high-level command (alpha, dh) through the composer traversal task:
+its episode metrics (and, optionally, a follow-camera video)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+from dm_control import composer
+from omegaconf import DictConfig
+
+from cart.config.validate import check_range, validate_world
+from cart.sim.metrics import episode_metrics
+from cart.sim.setup import controller_factory, task_config, world_from_config
+from cart.sim.task import TraversalTask
+from cart.sim.video import FollowVideo
+
+
+def validate_walk(cfg: DictConfig) -> None:
+    validate_world(cfg)
+    check_range(cfg, "duration", 0.0, 3600.0, strict_lo=True)
+    check_range(cfg, "speed", 0.0, 3.0)
+    check_range(cfg, "alpha", 0.0, 2.0)
+    check_range(cfg, "dh", -0.2, 0.2)
+
+
+def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.0) -> dict:
+    """Metrics of one fixed-command walk; ``foot_offset_y`` injects the lateral stance-foot
+    offset dq (m) into the controller's foot targets (the dq-vibration study)."""
+    validate_walk(cfg)
+    world = world_from_config(cfg)
+    task_cfg = dataclasses.replace(task_config(cfg), speed=float(cfg.speed))
+    task = TraversalTask(world, controller_factory(cfg, world.robot), task_cfg,
+                         control_substeps=cfg.physics.control_substeps)
+    env = composer.Environment(task, time_limit=float(cfg.duration), random_state=np.random.RandomState(cfg.seed),
+                               strip_singleton_obs_buffer_dim=True)
+    step = env.reset()
+    task.controller.foot_offset_y = float(foot_offset_y)
+    video = FollowVideo(env.physics.model.ptr, task.layout) if cfg.video else None
+    action = np.array([cfg.alpha, cfg.dh])
+    while not step.last():
+        step = env.step(action)
+        if video is not None:
+            video.maybe_capture(env.physics.data.ptr)
+    metrics = episode_metrics(task.log.as_arrays(), task.control_timestep, task.success, task.fell)
+    if video is not None and out_dir is not None:
+        metrics["video"] = str(video.save(out_dir / "walk.mp4"))
+    return metrics
