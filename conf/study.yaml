@@ -1,18 +1,16 @@
-# python -m cart.experiments.NAME: the paper's studies. Each entry point selects
-# conf/experiment/NAME.yaml (its settings live under `study`); experiment=paper adds the
-# paper's scale on top.
+# What the paper's studies share (python -m cart.experiments.NAME). Each study's own
+# config is conf/studies/NAME.yaml, which extends this one; its settings live under `study`.
 defaults:
   - _self_
   - labelling
   - model: cart
   - eval: default
-  - experiment: null
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
 
 ckpt: null  # a model.pt from train.py, for studies that drive CART
 study:
-  name: null  # set by conf/experiment/<study>.yaml
+  name: null  # set by conf/studies/<study>.yaml
   workers: 2  # parallel processes
 
 hydra:

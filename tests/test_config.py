@@ -94,3 +94,15 @@ def test_model_input_widths_follow_the_observation_spec():
     cfg = compose("train", "task.scan_rows=6", "task.scan_cols=5")
     assert cfg.model.mesh.in_dim == 30 and cfg.model.proprio.in_dim == PROPRIO_DIM
     assert cfg.model.visual.in_channels == 4
+
+
+@pytest.mark.parametrize("name", ["seq_len", "cost_weights"])
+def test_wandb_sweeps_match_the_hydra_sweeps(name):
+    """sweeps/wandb/NAME.yaml and conf/sweep/NAME.yaml define the same grid."""
+    import yaml
+
+    hydra_params = yaml.safe_load((CONF / "sweep" / f"{name}.yaml").read_text())["hydra"]["sweeper"]["params"]
+    wandb = yaml.safe_load((CONF.parent / "sweeps" / "wandb" / f"{name}.yaml").read_text())
+    grid = {k: [float(x) for x in str(v).split(",")] for k, v in hydra_params.items()}
+    assert {k: [float(x) for x in v["values"]] for k, v in wandb["parameters"].items()} == grid
+    assert wandb["program"] == "train.py" and wandb["metric"] == {"name": "val/regret", "goal": "minimize"}

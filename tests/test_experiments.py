@@ -10,13 +10,10 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT, compose
-from omegaconf import OmegaConf
 
 from cart.errors import ConfigError
+from cart.experiments.common import pearson
 from cart.experiments.sweep_summary import collect
-from cart.modules.build import build_model
-from cart.modules.model_io import RECORDED, save_model
-from cart.tss import build_library
 
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]
 
@@ -37,56 +34,77 @@ def rows(path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def untrained_checkpoint(tmp_path, *overrides: str):
-    cfg = compose("study", *SMALL, *overrides)
-    library = build_library(OmegaConf.to_object(cfg.tss))
-    path = tmp_path / "model.pt"
-    save_model(path, build_model(cfg, library), OmegaConf.masked_copy(cfg, RECORDED), {})
-    return path
+@pytest.fixture(scope="module")
+def trained_checkpoint(tmp_path_factory) -> Path:
+    """A CART model trained (3 epochs on 12 labelled ANYmal samples) for the studies' world:
+    the studies drive a model whose weights came from rollout costs, not an initialisation."""
+    tmp = tmp_path_factory.mktemp("trained")
+    result = subprocess.run([sys.executable, "train.py", "robot=anymal", "terrain=snow_grass", *SMALL[:3],
+                             "data.num_samples=12", "data.shard_size=6", "data.max_decisions=6", "data.workers=1",
+                             "data.batch_size=4", "trainer.max_epochs=3", "final_eval=false",
+                             "callbacks.closed_loop=null", "logger=csv", f"data.root={tmp / 'data'}",
+                             f"hydra.run.dir={tmp / 'run'}"], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    last_json(result)
+    return tmp / "run" / "model.pt"
 
 
 def test_dq_vibration_writes_runs_plot_and_correlation(tmp_path):
-    out = last_json(study("dq_vibration", tmp_path, "study.speeds=[0.4]", "study.offsets=[0.0,0.04]",
+    out = last_json(study("dq_vibration", tmp_path, "study.speeds=[0.4]", "study.offsets=[0.0,0.02,0.04]",
                           "study.seeds=1", "study.duration=2.0"))
-    assert out["runs"] == 2 and -1.0 <= out["r_dq_vibration"] <= 1.0
     runs = rows(tmp_path / "out" / "runs.csv")
-    assert [float(r["dq"]) for r in runs] == [0.0, 0.04] and all(float(r["angular_rate_var"]) > 0 for r in runs)
+    assert [float(r["dq"]) for r in runs] == [0.0, 0.02, 0.04] and all(float(r["angular_rate_var"]) > 0 for r in runs)
+    # the reported r is Pearson's over the runs it wrote (three points: not +-1 by construction)
+    assert out["r_dq_vibration"] == pytest.approx(pearson([float(r["dq"]) for r in runs],
+                                                          [float(r["angular_rate_var"]) for r in runs]))
+    assert json.loads((tmp_path / "out" / "result.json").read_text()) == out
     assert (tmp_path / "out" / "vibration_vs_dq.png").stat().st_size > 0
-    assert "Pearson r" in (tmp_path / "out" / "summary.md").read_text()
+    assert f"{out['r_dq_vibration']:.3f}" in (tmp_path / "out" / "summary.md").read_text()
 
 
 def test_success_vs_difficulty_tables_every_terrain_and_level(tmp_path):
     out = last_json(study("success_vs_difficulty", tmp_path, "eval.terrains=[rough,slope_up]",
-                          "eval.difficulties=[0.2,0.8]", "eval.methods=[nominal,conservative]", "eval.trials=1",
+                          "eval.difficulties=[0.2,0.8]", "eval.methods=[nominal,conservative]", "eval.trials=2",
                           "eval.max_decisions=2"))
     assert set(out["success_rate"]) == {"nominal", "conservative"}
     table = rows(tmp_path / "out" / "success_by_difficulty.csv")
-    assert len(table) == 2 * 2 * 2 and all(0.0 <= float(r["success_rate"]) <= 1.0 for r in table)
+    trials = rows(tmp_path / "out" / "results.csv")
+    assert len(table) == 2 * 2 * 2
+    for t in table:  # each cell is the mean success of that scenario's trials
+        mine = [float(r["success"] == "True") for r in trials if r["terrain"] == t["terrain"]
+                and float(r["difficulty"]) == float(t["difficulty"]) and r["method"] == t["method"]]
+        assert len(mine) == 2 and float(t["success_rate"]) == pytest.approx(sum(mine) / 2)
     assert "### slope_up" in (tmp_path / "out" / "summary.md").read_text()
     assert (tmp_path / "out" / "success_vs_difficulty.png").stat().st_size > 0
 
 
-def test_blind_phase_compares_runs_and_embeddings(tmp_path):
-    ckpt = untrained_checkpoint(tmp_path, "experiment=blind_phase")
-    out = last_json(study("blind_phase", tmp_path, f"ckpt={ckpt}", "study.sequences=2", "study.normal_decisions=2",
-                          "study.blind_decisions=2", "study.max_decisions=8", "study.perplexity=3"))
-    assert out["runs"] == 2 and 0 <= out["vibration_reduced"] <= 2 and 0 <= out["slip_reduced"] <= 2
+def test_blind_phase_compares_runs_and_embeddings(tmp_path, trained_checkpoint):
+    out = last_json(study("blind_phase", tmp_path, f"ckpt={trained_checkpoint}", "robot=anymal",
+                          "study.sequences=2", "study.normal_decisions=2", "study.blind_decisions=2",
+                          "study.max_decisions=8", "study.perplexity=3"))
+    runs = rows(tmp_path / "out" / "runs.csv")
+    assert len(runs) == 4 and out["runs"] == 2
+    by = {(int(r["sequence"]), r["method"]): float(r["angular_rate_var"]) for r in runs}
+    assert out["vibration_reduced"] == sum(by[(i, "baseline+cart")] < by[(i, "baseline")] for i in range(2))
     assert out["both_finished"] == 0 and out["time_ratio"] is None  # 3 s runs: nobody reaches the goal
-    assert set(out["shift_ratio"]) == {"cart", "baseline"}
-    assert len(rows(tmp_path / "out" / "runs.csv")) == 4
+    assert set(out["shift_ratio"]) == {"cart", "baseline"} and all(v > 0 for v in out["shift_ratio"].values())
     for name in ("velocity_profile.png", "blind_metrics.png", "context_tsne.png", "summary.md"):
         assert (tmp_path / "out" / name).stat().st_size > 0
 
 
-def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path):
+def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_checkpoint):
     course = ["terrain.start_length=0.6", "terrain.tile_length=1.0", "terrain.num_tiles=3"]
-    ckpt = untrained_checkpoint(tmp_path, "experiment=snow_grass")
-    out = last_json(study("snow_grass", tmp_path, f"ckpt={ckpt}", *course, "study.calibration_runs=1",
+    out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16"))
-    assert out["paradox_visits"] >= 1 and 0.0 <= out["agreement"]["full"] <= 1.0
     decisions = rows(tmp_path / "out" / "decisions.csv")
     assert {"snow", "grass", "paradox"} <= {r["tile"] for r in decisions}
     assert {r["assign_vision"] for r in decisions} <= {"snow", "grass"}
+    judged = [r for r in decisions if r["tile"] != "other"]
+    for part in ("full", "vision"):  # agreement = nearest centroid is the true physical class
+        assert out["agreement"][part] == pytest.approx(
+            sum(r[f"assign_{part}"] == r["physical"] for r in judged) / len(judged))
+    visits = sum(1 for i, r in enumerate(decisions) if r["tile"] == "paradox"
+                 and (i == 0 or decisions[i - 1]["tile"] != "paradox"))
+    assert out["paradox_visits"] == visits >= 1
     assert (tmp_path / "out" / "assignment.png").stat().st_size > 0
 
 
@@ -95,7 +113,8 @@ def test_unknown_study_missing_checkpoint_and_empty_sweep_are_clear_errors(tmp_p
                          text=True, timeout=120)
     assert bad.returncode == 2 and "allowed: dq_vibration" in bad.stderr
     scale = study("dq_vibration", tmp_path, "experiment=papr")
-    assert scale.returncode == 2 and "experiment: unknown 'papr'" in scale.stderr and "paper" in scale.stderr
+    assert scale.returncode == 2 and "papr" in scale.stderr and "paper" in scale.stderr
+    assert len(scale.stderr.strip().splitlines()) == 1
     missing = study("blind_phase", tmp_path)
     assert missing.returncode != 0 and "ckpt" in missing.stderr and "Traceback" not in missing.stderr
     gone = study("snow_grass", tmp_path, "ckpt=/nonexistent/model.pt")
@@ -114,7 +133,7 @@ def test_paper_scale_composes_for_training_and_studies():
     cfg = compose("train", "experiment=paper")
     assert (cfg.task.image_height, cfg.task.image_width, cfg.eval.trials) == (360, 640, 100)
     assert cfg.robot.name == "anymal"
-    cfg = compose("study", "experiment=[success_vs_difficulty,paper]")
+    cfg = compose("studies/success_vs_difficulty", "experiment=paper")
     assert cfg.study.name == "success_vs_difficulty" and cfg.eval.trials == 100
     assert list(cfg.eval.terrains) == ["boxes", "rough", "slope_up", "slope_down"]
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cart.eval.statistics import average_improvement
 from cart.sim import metrics
 
 
@@ -22,11 +23,11 @@ def test_slip_distance_and_completion():
 
 def test_average_improvement_matches_the_paper_formula_on_a_hand_example():
     # Baselines 0.50 and 0.25, CART 0.20: ((0.5-0.2)/0.5 + (0.25-0.2)/0.25) / 2 * 100 = (60 + 20) / 2 = 40 %
-    assert metrics.average_improvement([0.5, 0.25], 0.2) == pytest.approx(40.0)
-    assert metrics.average_improvement([1.0], 1.0) == 0.0
-    assert metrics.average_improvement([1.0], 1.5) == pytest.approx(-50.0)  # worse than the baseline
+    assert average_improvement([0.5, 0.25], 0.2) == pytest.approx(40.0)
+    assert average_improvement([1.0], 1.0) == 0.0
+    assert average_improvement([1.0], 1.5) == pytest.approx(-50.0)  # worse than the baseline
     with pytest.raises(ValueError):
-        metrics.average_improvement([], 1.0)
+        average_improvement([], 1.0)
 
 
 def test_episode_metrics_on_a_synthetic_trajectory():

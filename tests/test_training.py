@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -32,9 +33,25 @@ def test_required_ablations_exist():
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
-def test_every_experiment_composes(name):
-    cfg = compose("train", f"experiment={name}")
-    assert cfg.model._target_.endswith("CARTModule")
+def test_every_experiment_changes_the_training_setup(name):
+    """Each named setup composes with every value set, and differs from the defaults where its
+    file says (an experiment whose keys never reach the config would pass a compose-only test)."""
+    import yaml
+
+    base, cfg = compose("train"), compose("train", f"experiment={name}")
+    OmegaConf.to_container(cfg, resolve=False, throw_on_missing=True)
+    spec = yaml.safe_load((CONF / "experiment" / f"{name}.yaml").read_text())
+    for key, value in spec.items():
+        if key in ("defaults", "tags") or not isinstance(value, dict):
+            continue
+        for sub, v in value.items():
+            if not isinstance(v, dict):
+                assert OmegaConf.select(cfg, f"{key}.{sub}") == v, f"{name}: {key}.{sub}"
+    for entry in spec.get("defaults", []):  # e.g. {"override /robot": "anymal"}
+        ((key, option),) = entry.items()
+        group = key.removeprefix("override /")
+        assert cfg[group].name == option, f"{name}: {group}"
+    assert OmegaConf.to_container(cfg, resolve=False) != OmegaConf.to_container(base, resolve=False)
 
 
 def _model(*overrides: str):
@@ -89,8 +106,13 @@ def last_json(result: subprocess.CompletedProcess) -> dict:
 def test_fast_dev_run_for_each_ablation(name, tmp_path):
     ablation = [] if name == "none" else [f"ablation={name}"]
     out = last_json(run_train(tmp_path, "debug=fdr", f"hydra.run.dir={tmp_path / 'run'}", *ablation))
-    assert out["val/regret"] >= 0.0
-    assert (tmp_path / "run" / "model.pt").exists()
+    assert math.isfinite(out["val/regret"])
+    # the saved model is the ablation's: rebuilt from the file, it has exactly the encoders named
+    saved, _ = load_model(tmp_path / "run" / "model.pt")
+    built = _model(*TINY, *ablation)
+    for part in ("visual", "mesh", "proprio", "fusion"):
+        assert (getattr(saved, part) is None) == (getattr(built, part) is None), part
+    assert saved.sequences.shape == built.sequences.shape
 
 
 def test_checkpoint_loads_weights_only_and_training_resumes(tmp_path):
@@ -99,7 +121,8 @@ def test_checkpoint_loads_weights_only_and_training_resumes(tmp_path):
     blob = torch.load(first / "model.pt", weights_only=True)
     assert set(blob) == {"format", "state_dict", "model", "card", "config", "metrics"}
     model, card = load_model(first / "model.pt")
-    assert card.robot == "anymal" and model.sequences.shape[1] == 2 and card.metrics["val/regret"] >= 0
+    assert card.robot == "anymal" and model.sequences.shape[1] == 2
+    assert card.metrics["val/regret"] == json.loads((first / "metrics.json").read_text())["val/regret"]
     ckpt = torch.load(first / "checkpoints" / "last.ckpt", weights_only=True)
     assert ckpt["epoch"] == 1
     resumed = tmp_path / "resumed"

@@ -9,23 +9,19 @@ Writes runs.csv, blind_metrics.png (CART / baseline per run), velocity_profile.p
 (blind intervals shaded), context_tsne.png and summary.md with the centroid-shift ratio.
 """
 
-# ruff: noqa: I001  (cart before mujoco)
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from omegaconf import DictConfig, OmegaConf
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from omegaconf import DictConfig, OmegaConf  # noqa: E402
-
-from cart.errors import ConfigError  # noqa: E402
-from cart.experiments import run_study  # noqa: E402
-from cart.eval.csv_rows import write_csv  # noqa: E402
-from cart.experiments.common import markdown_table, parallel_map  # noqa: E402
-from cart.experiments.embedding import centroid_shift, tsne  # noqa: E402
+from cart.errors import ConfigError
+from cart.eval.csv_rows import write_csv
+from cart.experiments import Study, run_study
+from cart.experiments.common import markdown_table, parallel_map
+from cart.experiments.embedding import centroid_shift, tsne
 
 # per run: body vibration, stance slip per second and forward speed (runs that fall end
 # early, so totals and durations would not compare)
@@ -38,10 +34,10 @@ def blind_schedule(normal: int, blind: int, n: int) -> list[bool]:
 
 
 def _sequence(args: tuple[DictConfig, int]) -> dict:
-    from cart.eval.closed_loop import run_trial
-    from cart.eval.policies import CartPolicy, FixedCommand
     from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
+    from cart.eval.policies import CartPolicy, FixedCommand
     from cart.tss import build_library
 
     cfg, i = args
@@ -70,7 +66,8 @@ def _sequence(args: tuple[DictConfig, int]) -> dict:
 
 def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: list[str]) -> None:
     n = len(results)
-    fig, axes = plt.subplots(n, 1, figsize=(7, 1.6 * n + 0.6), sharex=True, squeeze=False)
+    fig = Figure(figsize=(7, 1.6 * n + 0.6))
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     for ax, r in zip(axes[:, 0], results, strict=True):
         run = r["runs"]["baseline+cart"]
         t = np.arange(len(run["alpha_profile"])) * dt
@@ -83,9 +80,9 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
     fig.suptitle("CART velocity scale during blind-phase runs")
     fig.tight_layout()
     fig.savefig(out / "velocity_profile.png", dpi=120)
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    fig = Figure(figsize=(7, 3.2))
+    ax = fig.subplots()
     width = 0.8 / len(METRICS)
     for j, key in enumerate(METRICS):
         ratios = [r["runs"]["baseline+cart"][key] / r["runs"]["baseline"][key] for r in results]
@@ -96,9 +93,9 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "blind_metrics.png", dpi=120)
-    plt.close(fig)
 
-    fig, axes = plt.subplots(1, len(tsne_views), figsize=(5.2 * len(tsne_views), 4.8), squeeze=False)
+    fig = Figure(figsize=(5.2 * len(tsne_views), 4.8))
+    axes = fig.subplots(1, len(tsne_views), squeeze=False)
     for ax, (title, (emb, labels, blind)) in zip(axes[0], tsne_views.items(), strict=True):
         for c in np.unique(labels):
             for is_blind, marker in ((False, "o"), (True, "x")):
@@ -110,10 +107,9 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
     fig.legend(handles, labels, loc="lower center", ncol=6, fontsize=7)
     fig.tight_layout(rect=(0, 0.12, 1, 1))
     fig.savefig(out / "context_tsne.png", dpi=120)
-    plt.close(fig)
 
 
-def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+def validate(cfg: DictConfig) -> None:
     from cart.eval.checkpoints import load_checkpoint
 
     s = cfg.study
@@ -122,13 +118,15 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     load_checkpoint(cfg.ckpt, cfg)
     if s.sequences < 1 or s.normal_decisions < 1 or s.blind_decisions < 1 or s.max_decisions < 2:
         raise ConfigError("study.sequences, normal_decisions, blind_decisions must be >= 1, max_decisions >= 2")
+
+
+def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+    """Per sequence both runs and the contexts at every decision; the embeddings of CART's
+    S_hat and of the baseline's features, normal against blind, with their centroid shifts."""
+    s = cfg.study
     results = parallel_map(_sequence, [(cfg, i) for i in range(int(s.sequences))], int(s.workers),
                            "blind-phase runs", progress)
-    rows = [{"sequence": r["sequence"], "method": m, **{k: v for k, v in run.items() if not isinstance(v, list)}}
-            for r in results for m, run in r["runs"].items()]
-    write_csv(out / "runs.csv", rows)
     names, labels = np.unique(np.concatenate([r["physical"] for r in results]), return_inverse=True)
-    names = [str(n) for n in names]
     views, shifts = {}, {}
     for key, title in (("cart", "CART context S_hat"), ("baseline", "Baseline exteroceptive features")):
         normal = np.concatenate([r[key] for r in results])
@@ -139,6 +137,15 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
         views[title] = (emb, np.r_[labels, labels], flags)
         shifts[key] = {"feature_space": centroid_shift(normal, blind, labels),
                        "tsne_space": centroid_shift(emb[~flags], emb[flags], labels)}
+    return {"sequences": results, "names": [str(n) for n in names], "views": views, "shifts": shifts}
+
+
+def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
+    s = cfg.study
+    results, names, views, shifts = measured["sequences"], measured["names"], measured["views"], measured["shifts"]
+    rows = [{"sequence": r["sequence"], "method": m, **{k: v for k, v in run.items() if not isinstance(v, list)}}
+            for r in results for m, run in r["runs"].items()]
+    write_csv(out / "runs.csv", rows)
     _plots(out, results, float(cfg.tss.decision_dt), views, names)
     better = {k: sum(r["runs"]["baseline+cart"][k] < r["runs"]["baseline"][k] for r in results)
               for k in ("angular_rate_var", "slip_rate")}
@@ -153,10 +160,10 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
              f"{cfg.robot.name} on {cfg.terrain.name} (difficulty {cfg.difficulty}), {len(results)} sequences, "
              f"{s.normal_decisions} normal / {s.blind_decisions} blind decisions alternating.", "",
              f"Baseline+CART lowers body vibration (angular-rate variance) in {better['angular_rate_var']} of "
-             f"{len(results)} runs and stance slip (per second) in {better['slip_rate']} of {len(results)} (paper: "
-             f"4 of 5 and 3 of 5); completion-time ratio {time_ratio:.3f} over the {len(both)} sequences both "
-             f"finished. Falls: baseline {falls['baseline']} of {len(results)}, Baseline+CART "
-             f"{falls['baseline+cart']} of {len(results)}.", "",
+             f"{len(results)} runs and stance slip (per second) in {better['slip_rate']} of {len(results)} (the "
+             f"paper's Fig. 4, over its 5 sequences: 4 and 3); completion-time ratio {time_ratio:.3f} over the "
+             f"{len(both)} sequences both finished. Falls: baseline {falls['baseline']} of {len(results)}, "
+             f"Baseline+CART {falls['baseline+cart']} of {len(results)}.", "",
              *markdown_table(["seq", *(f"{k} {m}" for k in (*METRICS, "completion_time") for m in ("base", "cart")),
                               "base fell", "cart fell"], table), "",
              "## Context embeddings: normal against blind", "",
@@ -170,8 +177,12 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             "shift_ratio": {k: v["feature_space"] for k, v in shifts.items()}}
 
 
+
+STUDY = Study("blind_phase", validate, run, report)
+
+
 def main() -> None:
-    run_study("blind_phase", run)
+    run_study(STUDY)
 
 
 if __name__ == "__main__":

@@ -6,22 +6,18 @@ foot's lateral IK target (s: stance progress); base roll/pitch/yaw angle and rat
 variance and stance slip are measured. Writes runs.csv, vibration_vs_dq.png, summary.md.
 """
 
-# ruff: noqa: I001  (cart before mujoco)
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from omegaconf import DictConfig, open_dict
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from omegaconf import DictConfig, open_dict  # noqa: E402
-
-from cart.errors import ConfigError  # noqa: E402
-from cart.experiments import run_study  # noqa: E402
-from cart.eval.csv_rows import write_csv  # noqa: E402
-from cart.experiments.common import markdown_table, parallel_map, pearson, require_list  # noqa: E402
+from cart.errors import ConfigError
+from cart.eval.csv_rows import write_csv
+from cart.experiments import Study, run_study
+from cart.experiments.common import markdown_table, parallel_map, pearson, require_list
 
 AXES = ("roll", "pitch", "yaw")
 
@@ -40,7 +36,8 @@ def _walk(args: tuple[DictConfig, float, float, int]) -> dict:
 
 
 def _plot(path: Path, rows: list[dict], speeds: list[float], offsets: list[float]) -> None:
-    fig, axes = plt.subplots(1, 4, figsize=(14, 3.2))
+    fig = Figure(figsize=(14, 3.2))
+    axes = fig.subplots(1, 4)
     for ax, key, label in zip(axes, ["angular_rate_var", *(f"{a}_rate_var" for a in AXES)],
                               ["mean rpy rate", *(f"{a} rate" for a in AXES)], strict=True):
         for v in speeds:
@@ -52,17 +49,27 @@ def _plot(path: Path, rows: list[dict], speeds: list[float], offsets: list[float
     axes[-1].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
-def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+def validate(cfg: DictConfig) -> None:
     s = cfg.study
-    speeds = require_list(s.speeds, "study.speeds", 0.0)
-    offsets = require_list(s.offsets, "study.offsets", 0.0)
+    require_list(s.speeds, "study.speeds", 0.0)
+    require_list(s.offsets, "study.offsets", 0.0)
     if s.seeds < 1 or s.duration <= 0:
         raise ConfigError(f"study.seeds={s.seeds}, study.duration={s.duration}: must be >= 1 and > 0")
-    jobs = [(cfg, float(v), float(dq), int(cfg.seed) + k) for v in speeds for dq in offsets for k in range(s.seeds)]
-    rows = parallel_map(_walk, jobs, int(s.workers), "dq x speed walks", progress)
+
+
+def run(cfg: DictConfig, out: Path, progress: bool = True) -> list[dict]:
+    """One row per (speed, dq, seed) walk."""
+    s = cfg.study
+    jobs = [(cfg, float(v), float(dq), int(cfg.seed) + k) for v in s.speeds for dq in s.offsets
+            for k in range(s.seeds)]
+    return parallel_map(_walk, jobs, int(s.workers), "dq x speed walks", progress)
+
+
+def report(cfg: DictConfig, rows: list[dict], out: Path) -> dict:
+    s = cfg.study
+    speeds, offsets = [float(v) for v in s.speeds], [float(dq) for dq in s.offsets]
     write_csv(out / "runs.csv", rows)
     _plot(out / "vibration_vs_dq.png", rows, speeds, offsets)
     overall = pearson([r["dq"] for r in rows], [r["angular_rate_var"] for r in rows])
@@ -84,8 +91,11 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             "r_dq_vibration_per_speed": {str(k): v for k, v in per_speed.items()}, "r_slip_vibration": slip_r}
 
 
+STUDY = Study("dq_vibration", validate, run, report)
+
+
 def main() -> None:
-    run_study("dq_vibration", run)
+    run_study(STUDY)
 
 
 if __name__ == "__main__":

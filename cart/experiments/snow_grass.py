@@ -9,22 +9,18 @@ first decision on a paradox tile, the assignment switches to grass (seconds, dec
 and CART's commands per tile type. Writes decisions.csv, assignment.png, summary.md.
 """
 
-# ruff: noqa: I001  (cart before mujoco)
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from omegaconf import DictConfig, OmegaConf
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from omegaconf import DictConfig, OmegaConf  # noqa: E402
-
-from cart.errors import ConfigError  # noqa: E402
-from cart.experiments import run_study  # noqa: E402
-from cart.eval.csv_rows import write_csv  # noqa: E402
-from cart.experiments.common import markdown_table, parallel_map  # noqa: E402
+from cart.errors import ConfigError
+from cart.eval.csv_rows import write_csv
+from cart.experiments import Study, run_study
+from cart.experiments.common import markdown_table, parallel_map
 
 CLASSES = ("snow", "grass")
 
@@ -38,10 +34,10 @@ def tile_type(visual: str, physical: str) -> str:
 def _drive(args: tuple[DictConfig, str, int, int]) -> list[dict]:
     """Decisions of one CART run on ``course`` ('snow', 'grass' or the full 'paradox' course)."""
     from cart.config.schema import SurfacePair
-    from cart.eval.closed_loop import run_trial
-    from cart.eval.policies import CartPolicy
     from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
+    from cart.eval.policies import CartPolicy
     from cart.tss import build_library
 
     cfg, course, seed, decisions = args
@@ -79,7 +75,8 @@ def switch_latencies(rows: list[dict], key: str, dt: float) -> list[float]:
 
 
 def _plot(path: Path, rows: list[dict]) -> None:
-    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 4), sharex=True)
+    fig = Figure(figsize=(8, 4))
+    a, b = fig.subplots(2, 1, sharex=True)
     t = np.array([r["t"] for r in rows])
     colours = {"snow": "lightsteelblue", "grass": "palegreen", "paradox": "khaki", "other": "white"}
     dt = t[1] - t[0] if len(t) > 1 else 0.4
@@ -98,21 +95,27 @@ def _plot(path: Path, rows: list[dict]) -> None:
     b.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
-def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+def validate(cfg: DictConfig) -> None:
     from cart.eval.checkpoints import load_checkpoint
 
     s = cfg.study
     if not cfg.ckpt:
         raise ConfigError("ckpt: required (a CART model.pt, e.g. from python train.py experiment=anymal_snow_grass)")
-    model = load_checkpoint(cfg.ckpt, cfg)
-    if model.fusion is None:
+    if load_checkpoint(cfg.ckpt, cfg).fusion is None:
         raise ConfigError(f"ckpt: {cfg.ckpt} has no exteroceptive encoders; the study compares vision and proprio")
     if s.calibration_runs < 1 or s.traversals < 1:
         raise ConfigError("study.calibration_runs and study.traversals must be >= 1")
-    vis_dim = model.fusion.out_dim
+
+
+def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
+    """Calibration centroids per surface, then the traversals' decisions, each assigned to the
+    nearest centroid (full context and vision-only), with the switch latencies per visit."""
+    from cart.eval.checkpoints import load_checkpoint
+
+    s = cfg.study
+    vis_dim = load_checkpoint(cfg.ckpt, cfg).fusion.out_dim
     base = int(s.seed_offset)
     jobs = [(cfg, c, base + k, int(s.calibration_decisions)) for c in CLASSES for k in range(s.calibration_runs)]
     jobs += [(cfg, "paradox", base + 1000 + k, int(s.traversal_decisions)) for k in range(s.traversals)]
@@ -136,6 +139,12 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             r["tile"] = tile_type(r["visual"], r["physical"])
         for part in latencies:
             latencies[part] += switch_latencies(rows, f"assign_{part}", dt)
+    return {"traversals": traversals, "latencies": latencies}
+
+
+def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
+    s, dt = cfg.study, float(cfg.tss.decision_dt)
+    traversals, latencies = measured["traversals"], measured["latencies"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
     write_csv(out / "decisions.csv", flat)
     _plot(out / "assignment.png", traversals[0])
@@ -170,8 +179,12 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             "paradox_visits": len(latencies["full"]), "agreement": agree}
 
 
+
+STUDY = Study("snow_grass", validate, run, report)
+
+
 def main() -> None:
-    run_study("snow_grass", run)
+    run_study(STUDY)
 
 
 if __name__ == "__main__":

@@ -14,14 +14,33 @@ from omegaconf import DictConfig
 from cart.eval.csv_rows import write_csv
 from cart.eval.evaluation import evaluate_rows
 from cart.eval.statistics import by_scenario, method_summary
-from cart.experiments import run_study
+from cart.experiments import Study, run_study
 from cart.experiments.common import markdown_table, require_list
 
 
-def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
-    terrains = require_list(cfg.eval.terrains, "eval.terrains")
+def validate(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+
+    from cart.config.validate import validate_world
+    from cart.eval.eval_config import validate_eval
+    from cart.eval.trial_store import check_directory
+
+    require_list(cfg.eval.terrains, "eval.terrains")
     require_list(cfg.eval.difficulties, "eval.difficulties", 0.0)
-    rows, result = evaluate_rows(cfg, out, progress)
+    validate_world(cfg)
+    validate_eval(cfg)
+    if HydraConfig.initialized():
+        check_directory(cfg, Path(HydraConfig.get().runtime.output_dir))
+
+
+def run(cfg: DictConfig, out: Path, progress: bool = True) -> tuple[list[dict], dict]:
+    """The evaluation's trial rows (resumable in ``out``) and its own report, written there."""
+    return evaluate_rows(cfg, out, progress)
+
+
+def report(cfg: DictConfig, evaluated: tuple[list[dict], dict], out: Path) -> dict:
+    rows, result = evaluated
+    terrains = list(cfg.eval.terrains)
     table = [{"terrain": terrain, "difficulty": d, "method": m, "trials": s["trials"],
               "success_rate": s["success_rate"], "ci_low": s["success_ci"][0], "ci_high": s["success_ci"][1]}
              for (terrain, d), group in by_scenario(rows).items()
@@ -40,8 +59,11 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             "targets": result["targets"]}
 
 
+STUDY = Study("success_vs_difficulty", validate, run, report)
+
+
 def main() -> None:
-    run_study("success_vs_difficulty", run)
+    run_study(STUDY)
 
 
 if __name__ == "__main__":

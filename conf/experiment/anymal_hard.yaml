@@ -1,5 +1,5 @@
 # @package _global_
-# Issue 5's comparison: ANYmal trained on the paper's four terrains at difficulty <= 0.4,
+# The hard-terrain comparison: ANYmal trained on the paper's four terrains at difficulty <= 0.4,
 # evaluated on each of them at difficulty >= 0.7 (eval.terrains, eval.difficulties).
 defaults:
   - override /robot: anymal

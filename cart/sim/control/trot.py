@@ -6,7 +6,7 @@ lift, so they land softly) toward a Raibert foothold. Foot heights follow a grou
 fitted to where feet really touched down, and roll/pitch are levelled by leg length.
 The planned targets are then expressed in the tilted trunk frame for the IK: holding
 them fixed in the trunk frame instead let a tilt slide the feet sideways under the body,
-and the trot tipped over (measured here; see the issue-2 note). Joint targets carry the
+and the trot tipped over (measured here). Joint targets carry the
 weight-bearing torque, ``ctrl = q_des + tau_ff / kp`` for position servos, where
 ``tau_ff`` also damps vertical bounce and roll/pitch.
 

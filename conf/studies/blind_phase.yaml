@@ -2,7 +2,11 @@
 # Paper Fig. 4: Go2 over five terrain sequences with alternating normal and blind
 # intervals (exteroception masked). Baseline (nominal) against Baseline+CART.
 # python -m cart.experiments.blind_phase ckpt=<python train.py experiment=go2_mixed>/model.pt
+# The shared study settings are conf/study.yaml; experiment=paper adds the paper's scale.
 defaults:
+  - /study
+  - _self_
+  - /experiment: null  # experiment=paper on the command line: the paper's scale, over the study's settings
   - override /robot: go2
   - override /terrain: mixed
 
@@ -20,3 +24,6 @@ study:
   max_decisions: 110  # 44 s: time to reach the goal 16 m ahead at 0.4 m/s
   perplexity: 20.0  # t-SNE
   workers: 2
+hydra:
+  job:
+    name: blind_phase

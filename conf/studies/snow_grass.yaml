@@ -3,7 +3,11 @@
 # that looks like snow. Context centroids of snow and grass from labelled runs; along a
 # traversal, which centroid the context is nearest to, and when it switches on the
 # paradox tile. python -m cart.experiments.snow_grass ckpt=<python train.py experiment=anymal_snow_grass>/model.pt
+# The shared study settings are conf/study.yaml; experiment=paper adds the paper's scale.
 defaults:
+  - /study
+  - _self_
+  - /experiment: null  # experiment=paper on the command line: the paper's scale, over the study's settings
   - override /robot: anymal
   - override /terrain: snow_grass
 
@@ -16,3 +20,6 @@ study:
   traversal_decisions: 60  # 24 s: both paradox tiles (6-8 m and 12-14 m) at 0.6 m/s
   seed_offset: 4000000
   workers: 2
+hydra:
+  job:
+    name: snow_grass
