@@ -17,15 +17,20 @@ def test_expected_groups_exist():
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
-def test_every_robot_composes_to_its_schema(robot):
+def test_every_robot_composes_to_a_standing_quadruped(robot):
     cfg = compose_walk(f"robot={robot}")
-    assert isinstance(OmegaConf.to_object(cfg.robot), RobotConfig)
+    r = OmegaConf.to_object(cfg.robot)
+    assert isinstance(r, RobotConfig) and r.name == robot
+    assert 0 < r.h0 < r.thigh_length + r.shank_length  # the nominal stance is reachable with bent knees
+    assert r.kp > 0 and r.kv > 0 and r.torque_limit > 0
+    assert set(r.knee_sign) == {"FL", "FR", "HL", "HR"} and set(r.knee_sign.values()) <= {-1, 1}
 
 
 @pytest.mark.parametrize("terrain", TERRAINS)
 def test_every_terrain_composes_to_its_schema(terrain):
     cfg = compose_walk(f"terrain={terrain}")
-    assert isinstance(OmegaConf.to_object(cfg.terrain), TerrainConfig)
+    t = OmegaConf.to_object(cfg.terrain)
+    assert isinstance(t, TerrainConfig) and t.name == terrain and t.kinds and t.surfaces
 
 
 def test_misspelt_key_fails_at_compose_time_naming_it():
