@@ -64,6 +64,15 @@ class CostAccumulator:
         self.weights = np.array([cfg.w_dq, cfg.w_track, cfg.w_effort])
         self.sums = np.zeros((k, 3))
 
+    def add_tick(self, datas: list, rot: np.ndarray, vel: np.ndarray, v_ref: np.ndarray, alpha: np.ndarray,
+                 active: np.ndarray) -> None:
+        """One control tick of N robots, after their physics step: the K branches of a label or
+        the executed trajectory of a trial, so both measure J the same way. ``v_ref`` (N, >= 2)
+        is the reference velocity the tick's command was made from, ``alpha`` (N,) its scale."""
+        target = v_ref[:, :2] * (alpha[:, None] if self.cfg.tracking == "commanded" else 1.0)
+        self.add(np.stack([d.sensordata for d in datas]), np.stack([d.actuator_force for d in datas]), vel, rot,
+                 target, active)
+
     def add(self, sensordata: np.ndarray, actuator_force: np.ndarray, vel: np.ndarray, rot: np.ndarray,
             v_target: np.ndarray, active: np.ndarray) -> None:
         """One tick of stacked physics readings (rows of the K rollouts); inactive rows are skipped."""

@@ -28,6 +28,7 @@ from cart.data.collect import Chooser, behaviour_chooser, episode_seeds, run_epi
 from cart.data.cost import validate_cost
 from cart.data.shards import DatasetError, open_shard, sha256_file, write_shard
 from cart.errors import ConfigError
+from cart.sim.setup import check_controller_accepts
 from cart.tss import SequenceLibrary, build_library
 
 MANIFEST = "manifest.json"
@@ -79,6 +80,7 @@ def validate_data(cfg: DictConfig) -> DataConfig:
     if not 0.0 <= lo <= hi <= 1.0:
         raise ConfigError(f"data.difficulty_range={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")
     validate_cost(OmegaConf.to_object(cfg.cost))
+    check_controller_accepts(cfg, build_library(OmegaConf.to_object(cfg.tss)).sequences)
     return data
 
 

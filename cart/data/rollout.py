@@ -19,7 +19,7 @@ from cart.config.schema import CostConfig, TaskConfig
 from cart.data.cost import CostAccumulator
 from cart.sim.observations import reference_velocity_batch
 from cart.sim import measurements as meas
-from cart.sim.control.trot import TrotController, TrotInputs
+from cart.sim.control.base import LowLevelController
 from cart.sim.robot import RobotLayout
 from cart.sim.state_noise import StateNoise, perturb
 from cart.sim.terrain.course import TerrainCourse
@@ -37,12 +37,11 @@ class Brancher:
     """Rolls candidate sequences out from the current state of an episode."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout,
-                 controller: TrotController, course: TerrainCourse, task: TaskConfig, h0: float,
+                 controller: LowLevelController, course: TerrainCourse, task: TaskConfig, h0: float,
                  cost: CostConfig, substeps: int, ticks_per_decision: int) -> None:
         self.model, self.data, self.layout = model, data, layout
         self.controller, self.course, self.task, self.h0 = controller, course, task, h0
         self.cost_cfg = cost
-        self.commanded = cost.tracking == "commanded"
         self.substeps, self.ticks_per_decision = substeps, ticks_per_decision
         self._min_height = task.fall_height_fraction * h0
         self._tilt_cos = math.cos(math.radians(task.fall_tilt_deg))
@@ -89,24 +88,22 @@ class Brancher:
         state = self.controller.get_state().repeat(k)
         acc = CostAccumulator(self.cost_cfg, lay, k)
         alive = np.ones(k, dtype=bool)
-        inputs = TrotInputs.gather(datas, lay)
+        rot, vel = meas.trunk_motion_batch(datas, lay)
         for j in range(seq_len):
             alpha, dh = sequences[:, j, 0].astype(np.float64), sequences[:, j, 1].astype(np.float64)
             for _ in range(self.ticks_per_decision):
                 y = np.array([d.qpos[q + 1] for d in datas])
-                v_ref = reference_velocity_batch(y, inputs.rot, t.speed, t.heading_gain, t.lateral_gain)
+                v_ref = reference_velocity_batch(y, rot, t.speed, t.heading_gain, t.lateral_gain)
                 commands = np.stack([alpha * v_ref[:, 0], alpha * v_ref[:, 1], v_ref[:, 2], self.h0 + dh], axis=1)
-                self.controller.compute_batch(state, datas, commands, inputs)
+                self.controller.compute_batch(state, datas, commands)
                 for i in np.flatnonzero(alive):
                     mujoco.mj_step(m, datas[i], self.substeps)
                 self.physics_steps += self.substeps * int(alive.sum())
-                inputs = TrotInputs.gather(datas, lay)
-                target = commands[:, :2] if self.commanded else v_ref[:, :2]
-                acc.add(np.stack([d.sensordata for d in datas]), np.stack([d.actuator_force for d in datas]),
-                        inputs.vel, inputs.rot, target, alive)
+                rot, vel = meas.trunk_motion_batch(datas, lay)
+                acc.add_tick(datas, rot, vel, v_ref, alpha, alive)
                 xy = np.array([d.qpos[q:q + 3] for d in datas])
                 height = xy[:, 2] - self.course.height_at(xy[:, 0], xy[:, 1])
-                alive &= ~meas.fell_batch(datas, lay, inputs.rot, height, self._min_height, self._tilt_cos)
+                alive &= ~meas.fell_batch(datas, lay, rot, height, self._min_height, self._tilt_cos)
                 if not alive.any():
                     break
         fell = ~alive

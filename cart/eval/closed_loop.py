@@ -14,9 +14,8 @@ from cart.config.schema import CostConfig
 from cart.data.collect import Episode, EpisodeSeeds
 from cart.data.cost import CostAccumulator
 from cart.eval.policies import Policy
-from cart.sim.control.trot import TrotInputs
+from cart.sim import measurements as meas
 from cart.sim.metrics import episode_metrics
-from cart.sim.observations import reference_velocity_batch
 from cart.tss import SequenceLibrary
 
 
@@ -32,7 +31,7 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
     for _ in range(warmup):
         ep.act(1.0, 0.0)
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
-    lay, task = ep.task.layout, ep.task.cfg
+    lay = ep.task.layout
     costs, alphas, dhs, blinds = [], [], [], []
     for i in range(max_decisions):
         if ep.done:
@@ -42,12 +41,8 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
         acc = CostAccumulator(cost_cfg, lay, 1)
         for _ in range(ep.ticks):
             ep.act_tick(alpha, dh)
-            inp = TrotInputs.gather([ep.data], lay)
-            v_ref = reference_velocity_batch(ep.data.qpos[lay.free_qpos + 1:lay.free_qpos + 2], inp.rot, task.speed,
-                                             task.heading_gain, task.lateral_gain)
-            target = v_ref[:, :2] * (alpha if cost_cfg.tracking == "commanded" else 1.0)
-            acc.add(ep.data.sensordata[None], ep.data.actuator_force[None], inp.vel, inp.rot, target,
-                    np.ones(1, dtype=bool))
+            rot, vel = meas.trunk_motion_batch([ep.data], lay)
+            acc.add_tick([ep.data], rot, vel, ep.task.v_ref[None], np.array([alpha]), np.ones(1, dtype=bool))
             if ep.done:
                 break
         j, _ = acc.result(ep.ticks, np.array([ep.task.fell]))

@@ -25,12 +25,19 @@ _SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "
                    "noise")
 
 
+# What a trial row means, beside the config: raised when the code measures a row differently
+# (2: a decision's realised cost tracks the reference velocity its tick's command was made
+# from, as the labels do), so an older directory is refused instead of mixed with new rows.
+TRIAL_FORMAT = 2
+
+
 def fingerprint(cfg: DictConfig) -> str:
-    """What makes a model-free trial's result: the config minus the trial selection."""
+    """What makes a model-free trial's result: the config minus the trial selection, and the row format."""
     spec = OmegaConf.to_container(cfg, resolve=True)
     for k in _SELECTION_KEYS:
         spec["eval"].pop(k, None)
     spec.pop("ckpt", None)
+    spec["trial_format"] = TRIAL_FORMAT
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 
 

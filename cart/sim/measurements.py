@@ -31,6 +31,12 @@ def base_velocity_yaw_frame(data: mujoco.MjData, layout: RobotLayout) -> np.ndar
     return yaw_frame_velocity_batch(vel, data.xmat[layout.trunk_body].reshape(1, 3, 3))[0]
 
 
+def trunk_motion_batch(datas: list[mujoco.MjData], layout: RobotLayout) -> tuple[np.ndarray, np.ndarray]:
+    """Trunk rotations (N, 3, 3) and world base velocities (N, 3) of N robots."""
+    b, f = layout.trunk_body, layout.free_dof
+    return (np.stack([d.xmat[b] for d in datas]).reshape(-1, 3, 3), np.stack([d.qvel[f:f + 3] for d in datas]))
+
+
 def yaw_frame_velocity_batch(vel: np.ndarray, rot: np.ndarray) -> np.ndarray:
     """:func:`base_velocity_yaw_frame` for stacked world velocities (N, 3) and trunk rotations (N, 3, 3)."""
     yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])

@@ -8,7 +8,8 @@ from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
 from cart.config.schema import PhysicsConfig, RobotConfig, SurfaceLibrary, TaskConfig, TerrainConfig
-from cart.sim.control.base import LowLevelController
+from cart.errors import ConfigError
+from cart.sim.control.base import COMMAND_CHANNELS, LowLevelController, check_library_channels
 from cart.sim.robot import RobotLayout
 from cart.sim.world import World, build_world
 
@@ -39,6 +40,17 @@ def controller_factory(cfg: DictConfig, robot: RobotConfig) -> Callable[[RobotLa
         return cls(robot, layout, control_dt, **params)
 
     return make
+
+
+def check_controller_accepts(cfg: DictConfig, sequences) -> None:
+    """Refuse (one line) a TSS library that commands a channel ``controller`` does not accept,
+    and a controller class that does not declare its channels."""
+    target = str(cfg.controller._target_)
+    channels = getattr(get_class(target), "channels", None)
+    if not channels or not set(channels) <= set(COMMAND_CHANNELS):
+        raise ConfigError(f"controller._target_={target}: must declare `channels`, a subset of "
+                          f"{', '.join(COMMAND_CHANNELS)}")
+    check_library_channels(sequences, tuple(channels), target.rsplit(".", 1)[-1])
 
 
 def task_config(cfg: DictConfig) -> TaskConfig:

@@ -54,6 +54,7 @@ class TraversalTask(composer.Task):
         self.layout: RobotLayout | None = None
         self.controller: LowLevelController | None = None
         self.command = BaseCommand(body_height=world.robot.h0)
+        self.v_ref = np.zeros(2)
         self._alpha_dh = (1.0, 0.0)
         self.log = EpisodeLog()
         self.fell = False
@@ -92,6 +93,7 @@ class TraversalTask(composer.Task):
         place_robot(m, d, self.layout, self.course, self.controller.standing_pose(h0), h0 + 0.01)
         self.controller.reset(m, d)
         self.command = BaseCommand(body_height=h0)
+        self.v_ref = np.zeros(2)
         self.log = EpisodeLog()
         self.fell = self.success = False
         self._window[:] = 0.0
@@ -99,8 +101,9 @@ class TraversalTask(composer.Task):
     def before_step(self, physics, action, random_state) -> None:
         alpha, dh = float(action[0]), float(action[1])
         d, cfg = physics.data.ptr, self.cfg
-        self.command, _ = obs.high_level_command(d, self.layout, cfg.speed, cfg.heading_gain, cfg.lateral_gain,
-                                                 self._world.robot.h0, alpha, dh)
+        self.command, v_ref = obs.high_level_command(d, self.layout, cfg.speed, cfg.heading_gain,
+                                                     cfg.lateral_gain, self._world.robot.h0, alpha, dh)
+        self.v_ref = np.array(v_ref)  # the tick's reference velocity (xy), for its rollout cost
         self.controller.compute(d, self.command)
         self._alpha_dh = (alpha, dh)
 

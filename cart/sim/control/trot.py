@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from cart.config.schema import RobotConfig, TrotConfig
-from cart.sim.control.base import BaseCommand
+from cart.sim.control.base import COMMAND_CHANNELS, BaseCommand
 from cart.sim.control.kinematics import inverse_kinematics, jacobian_transpose_times
 from cart.sim.robot import RobotLayout
 
@@ -84,6 +84,8 @@ class TrotInputs:
 
 class TrotController:
     """Trot gait behind the :class:`~cart.sim.control.base.LowLevelController` protocol."""
+
+    channels = COMMAND_CHANNELS  # velocity, yaw rate and body height
 
     def __init__(self, robot: RobotConfig, layout: RobotLayout, control_dt: float = 0.02,
                  **params: float) -> None:
@@ -144,8 +146,7 @@ class TrotController:
         self.state = state.copy()
 
     def compute(self, data: mujoco.MjData, command: BaseCommand) -> np.ndarray:
-        commands = np.array([[command.vx, command.vy, command.yaw_rate, command.body_height]])
-        ctrl = self.step(self.state, TrotInputs.gather([data], self.layout), commands)[0]
+        ctrl = self.step(self.state, TrotInputs.gather([data], self.layout), command.as_row())[0]
         data.ctrl[self.layout.actuators] = ctrl
         return ctrl
 
