@@ -103,11 +103,11 @@ def test_model_input_widths_follow_the_observation_spec():
 
 @pytest.mark.parametrize("name", ["seq_len", "cost_weights"])
 def test_wandb_sweeps_match_the_hydra_sweeps(name):
-    """sweeps/wandb/NAME.yaml and conf/sweep/NAME.yaml define the same grid."""
+    """sweeps/wandb_NAME.yaml and conf/sweep/NAME.yaml define the same grid."""
     import yaml
 
     hydra_params = yaml.safe_load((CONF / "sweep" / f"{name}.yaml").read_text())["hydra"]["sweeper"]["params"]
-    wandb = yaml.safe_load((CONF.parent / "sweeps" / "wandb" / f"{name}.yaml").read_text())
+    wandb = yaml.safe_load((CONF.parent / "sweeps" / f"wandb_{name}.yaml").read_text())
     grid = {k: [float(x) for x in str(v).split(",")] for k, v in hydra_params.items()}
     assert {k: [float(x) for x in v["values"]] for k, v in wandb["parameters"].items()} == grid
     assert wandb["program"] == "train.py" and wandb["metric"] == {"name": "val/regret", "goal": "minimize"}

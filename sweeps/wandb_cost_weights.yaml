@@ -1,5 +1,5 @@
 # wandb sweep over the rollout-cost weights: the same grid as conf/sweep/cost_weights.yaml.
-#   wandb sweep sweeps/wandb/cost_weights.yaml  ->  wandb agent <entity/project/id>
+#   wandb sweep sweeps/wandb_cost_weights.yaml  ->  wandb agent <entity/project/id>
 program: train.py
 method: grid
 metric:

@@ -1,5 +1,5 @@
 # wandb sweep over the TSS sequence length: the same grid as conf/sweep/seq_len.yaml.
-#   wandb sweep sweeps/wandb/seq_len.yaml  ->  wandb agent <entity/project/id>
+#   wandb sweep sweeps/wandb_seq_len.yaml  ->  wandb agent <entity/project/id>
 # Each run is `python train.py tss.seq_len=N logger.wandb.offline=false` (Hydra overrides,
 # no leading dashes) and minimises val/regret, the value train.py returns and logs.
 program: train.py
