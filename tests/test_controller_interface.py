@@ -41,11 +41,11 @@ def test_a_library_must_command_only_the_controllers_channels():
 
 def test_a_controller_must_declare_its_channels():
     cfg = compose("generate")
-    check_controller_accepts(cfg, build_library(OmegaConf.to_object(cfg.tss)).sequences)
+    check_controller_accepts(cfg)
     bad = compose("generate")
     OmegaConf.update(bad, "controller._target_", "cart.sim.control.base.BaseCommand", force_add=True)
     with pytest.raises(ConfigError, match="controller._target_.*channels"):
-        check_controller_accepts(bad, np.zeros((1, 1, 2)))
+        check_controller_accepts(bad)
 
 
 def test_a_trials_decision_costs_what_its_label_says():

@@ -80,7 +80,7 @@ def validate_data(cfg: DictConfig) -> DataConfig:
     if not 0.0 <= lo <= hi <= 1.0:
         raise ConfigError(f"data.difficulty_range={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")
     validate_cost(OmegaConf.to_object(cfg.cost))
-    check_controller_accepts(cfg, build_library(OmegaConf.to_object(cfg.tss)).sequences)
+    check_controller_accepts(cfg)
     return data
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from cart.config.groups import load_option
 from cart.data.collect import EpisodeSeeds
@@ -15,7 +15,6 @@ from cart.eval.checkpoints import load_checkpoint
 from cart.eval.policies import MODEL_BASED, MODEL_FREE
 from cart.sim.setup import check_controller_accepts
 from cart.sim.state_noise import StateNoise
-from cart.tss import build_library
 
 SPLITS = ("test", "validation")
 
@@ -106,7 +105,7 @@ def validate_eval(cfg: DictConfig) -> None:
     for terrain, _ in scenarios(cfg):
         if terrain != cfg.terrain.name:
             load_option("terrain", terrain, "eval.terrains")
-    check_controller_accepts(cfg, build_library(OmegaConf.to_object(cfg.tss)).sequences)
+    check_controller_accepts(cfg)
     missing = [m for m in cfg.eval.methods if m in MODEL_BASED and not checkpoint_for(cfg, m)]
     if missing:
         raise ConfigError(f"ckpt: required by {', '.join(missing)} (or eval.checkpoints.<method>=PATH)")

@@ -25,16 +25,15 @@ RESULT_FILE = "result.json"
 @dataclass(frozen=True)
 class Study:
     name: str
-    validate: Callable[[DictConfig], None]
+    validate: Callable[[DictConfig, Path], None]  # (cfg, run dir), before anything is written there
     run: Callable[[DictConfig, Path, bool], Any]  # (cfg, run dir for resumable work, progress) -> results
     report: Callable[[DictConfig, Any, Path], dict]  # (cfg, results, run dir) -> the JSON line
 
 
 def execute(study: Study, cfg: DictConfig, out: Path, progress: bool = True) -> dict:
-    """Validate, run and report ``study`` into ``out``; the JSON line (also in ``out/result.json``)."""
+    """Run and report a validated ``study`` into ``out``; the JSON line (also in ``out/result.json``)."""
     from cart.eval.jsonsafe import json_safe
 
-    study.validate(cfg)
     result = json_safe(study.report(cfg, study.run(cfg, out, progress), out))
     (out / RESULT_FILE).write_text(json.dumps(result, indent=2) + "\n")
     return result
@@ -57,7 +56,7 @@ def run_study(study: Study) -> None:
     def main(cfg: DictConfig) -> None:
         out = Path(HydraConfig.get().runtime.output_dir)
         validate_labelling(cfg)
-        study.validate(cfg)  # everything checked before the run directory gets its first file
+        study.validate(cfg, out)  # everything checked before the run directory gets its first file
         record_run(cfg, out)
         print(json.dumps(execute(study, cfg, out)))
 

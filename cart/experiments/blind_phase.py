@@ -109,7 +109,7 @@ def _plots(out: Path, results: list[dict], dt: float, tsne_views: dict, names: l
     fig.savefig(out / "context_tsne.png", dpi=120)
 
 
-def validate(cfg: DictConfig) -> None:
+def validate(cfg: DictConfig, out: Path) -> None:
     from cart.eval.checkpoints import load_checkpoint
 
     s = cfg.study

@@ -51,7 +51,7 @@ def _plot(path: Path, rows: list[dict], speeds: list[float], offsets: list[float
     fig.savefig(path, dpi=120)
 
 
-def validate(cfg: DictConfig) -> None:
+def validate(cfg: DictConfig, out: Path) -> None:
     s = cfg.study
     require_list(s.speeds, "study.speeds", 0.0)
     require_list(s.offsets, "study.offsets", 0.0)

@@ -97,7 +97,7 @@ def _plot(path: Path, rows: list[dict]) -> None:
     fig.savefig(path, dpi=120)
 
 
-def validate(cfg: DictConfig) -> None:
+def validate(cfg: DictConfig, out: Path) -> None:
     from cart.eval.checkpoints import load_checkpoint
 
     s = cfg.study

@@ -18,9 +18,7 @@ from cart.experiments import Study, run_study
 from cart.experiments.common import markdown_table, require_list
 
 
-def validate(cfg: DictConfig) -> None:
-    from hydra.core.hydra_config import HydraConfig
-
+def validate(cfg: DictConfig, out: Path) -> None:
     from cart.config.validate import validate_world
     from cart.eval.eval_config import validate_eval
     from cart.eval.trial_store import check_directory
@@ -29,8 +27,7 @@ def validate(cfg: DictConfig) -> None:
     require_list(cfg.eval.difficulties, "eval.difficulties", 0.0)
     validate_world(cfg)
     validate_eval(cfg)
-    if HydraConfig.initialized():
-        check_directory(cfg, Path(HydraConfig.get().runtime.output_dir))
+    check_directory(cfg, out)  # another config's evaluation there is refused before .hydra/ is written
 
 
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> tuple[list[dict], dict]:

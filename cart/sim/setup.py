@@ -12,6 +12,7 @@ from cart.errors import ConfigError
 from cart.sim.control.base import COMMAND_CHANNELS, LowLevelController, check_library_channels
 from cart.sim.robot import RobotLayout
 from cart.sim.world import World, build_world
+from cart.tss import build_library
 
 
 def _obj(node: DictConfig):
@@ -42,14 +43,15 @@ def controller_factory(cfg: DictConfig, robot: RobotConfig) -> Callable[[RobotLa
     return make
 
 
-def check_controller_accepts(cfg: DictConfig, sequences) -> None:
-    """Refuse (one line) a TSS library that commands a channel ``controller`` does not accept,
-    and a controller class that does not declare its channels."""
+def check_controller_accepts(cfg: DictConfig) -> None:
+    """Refuse (one line) a TSS library (``cfg.tss``) that commands a channel ``cfg.controller``
+    does not accept, and a controller class that does not declare its channels."""
     target = str(cfg.controller._target_)
     channels = getattr(get_class(target), "channels", None)
     if not channels or not set(channels) <= set(COMMAND_CHANNELS):
         raise ConfigError(f"controller._target_={target}: must declare `channels`, a subset of "
                           f"{', '.join(COMMAND_CHANNELS)}")
+    sequences = build_library(OmegaConf.to_object(cfg.tss)).sequences
     check_library_channels(sequences, tuple(channels), target.rsplit(".", 1)[-1])
 
 

@@ -9,7 +9,7 @@ library that commands another channel is refused (:func:`check_library_channels`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import mujoco
 import numpy as np
@@ -66,14 +66,14 @@ class LowLevelController(Protocol):
         """Write and return ``data.ctrl`` for the next control interval."""
         ...
 
-    def compute_batch(self, state: Any, datas: list[mujoco.MjData], commands: np.ndarray) -> None:
+    def compute_batch(self, state: BatchState, datas: list[mujoco.MjData], commands: np.ndarray) -> None:
         """One tick for N robots: ``state`` (a :class:`BatchState` of N) advances in place and
         each ``datas[i]`` gets the controls for ``commands[i]`` ((N, 4), COMMAND_CHANNELS order)."""
         ...
 
-    def get_state(self) -> Any: ...
+    def get_state(self) -> BatchState: ...
 
-    def set_state(self, state: Any) -> None: ...
+    def set_state(self, state: BatchState) -> None: ...
 
 
 def check_library_channels(sequences: np.ndarray, channels: tuple[str, ...], controller: str) -> None:

@@ -27,6 +27,7 @@ import numpy as np
 from cart.config.schema import RobotConfig, TrotConfig
 from cart.sim.control.base import COMMAND_CHANNELS, BaseCommand
 from cart.sim.control.kinematics import inverse_kinematics, jacobian_transpose_times
+from cart.sim.measurements import trunk_motion_batch
 from cart.sim.robot import RobotLayout
 
 # Diagonal pairs FL+HR and FR+HL swing half a period apart.
@@ -74,9 +75,9 @@ class TrotInputs:
 
     @classmethod
     def gather(cls, datas: list[mujoco.MjData], layout: RobotLayout) -> TrotInputs:
-        b, f, jq = layout.trunk_body, layout.free_dof, layout.joint_qpos
-        return cls(np.stack([d.xmat[b] for d in datas]).reshape(-1, 3, 3),
-                   np.stack([d.qvel[f:f + 3] for d in datas]), np.stack([d.qvel[f + 3:f + 6] for d in datas]),
+        f, jq = layout.free_dof, layout.joint_qpos
+        rot, vel = trunk_motion_batch(datas, layout)
+        return cls(rot, vel, np.stack([d.qvel[f + 3:f + 6] for d in datas]),
                    np.stack([d.qpos[jq] for d in datas]).reshape(-1, 4, 3),
                    np.stack([d.sensordata[layout.touch_adr] for d in datas]),
                    np.stack([d.site_xpos[layout.foot_sites] for d in datas]))
