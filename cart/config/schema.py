@@ -175,6 +175,46 @@ class TrotConfig:
 
 
 @dataclass
+class PolicyObservationTerm:
+    """One block of a learned policy's observation vector (cart.sim.control.policy_observation)."""
+
+    term: str = MISSING  # base_ang_vel | projected_gravity | command | joint_pos_rel | joint_vel | last_action
+    scale: float = 1.0
+
+
+@dataclass
+class ActuatorGains:
+    """Joint PD a controller needs the robot's servos to realise (replaces robot.kp/kv/torque_limit)."""
+
+    kp: float = MISSING
+    kd: float = MISSING
+    torque_limit: float = MISSING
+
+
+@dataclass
+class OnnxPolicyConfig:
+    """A pretrained velocity-tracking policy run with onnxruntime (cart.sim.control.onnx_policy).
+
+    Everything that differs between policies is here, so another policy is a new YAML in
+    conf/controller/ plus its file. Joint-indexed lists are in the policy's ``joint_names`` order.
+    """
+
+    _target_: str = "cart.sim.control.onnx_policy.OnnxPolicyController"
+    # A filesystem path, or pkg://package/relative/path inside an installed package.
+    policy_path: str = MISSING
+    install_hint: str = ""  # printed when policy_path's package is missing
+    joint_names: list[str] = MISSING  # the robot's joint names, in the policy's order
+    default_pose: list[float] = MISSING  # rad, policy order
+    action_scale: list[float] = MISSING  # target = default_pose + action * action_scale
+    observation: list[PolicyObservationTerm] = MISSING  # blocks, in input order
+    clip_observation: float = 100.0
+    clip_action: float = 100.0
+    policy_dt: float = 0.02  # s: the control period it was trained at; physics must match
+    actuator: ActuatorGains = MISSING
+    stand_height: float = MISSING  # m: base height of default_pose on flat ground (replaces robot.h0)
+
+
+@dataclass
 class TaskConfig:
     """Point-to-point traversal episode (cart.sim.task)."""
 

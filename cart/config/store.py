@@ -15,6 +15,7 @@ from cart.config.schema import (
     CostConfig,
     DataConfig,
     EvalConfig,
+    OnnxPolicyConfig,
     PhysicsConfig,
     RobotConfig,
     SurfaceLibrary,
@@ -36,12 +37,19 @@ SCHEMAS = {
     "data": DataConfig,
     "eval": EvalConfig,
 }
+# Further schemas of a group, each extended by the files that list its name first in their
+# defaults (conf/controller/onnx_policy.yaml lists onnx_policy_schema).
+NAMED_SCHEMAS = {
+    ("controller", "onnx_policy_schema"): OnnxPolicyConfig,
+}
 
 
 def register_schemas() -> None:
     cs = ConfigStore.instance()
     for group, node in SCHEMAS.items():
         cs.store(group=group, name="schema", node=node)
+    for (group, name), node in NAMED_SCHEMAS.items():
+        cs.store(group=group, name=name, node=node)
 
 
 def register_resolvers() -> None:

@@ -7,7 +7,6 @@ CART adds its own instrumentation), and only feet, trunk and fall geoms keep col
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import mujoco
@@ -15,24 +14,11 @@ import mujoco
 from cart.config.schema import RobotConfig
 from cart.errors import ConfigError
 from cart.sim.instrumentation import ROBOT_CONTACT, instrument_robot
+from cart.sim.package_files import resolve_file
 
 
 def resolve_model_path(path: str) -> Path:
-    """A filesystem path, or ``pkg://package/relative/path`` inside an installed package."""
-    if path.startswith("pkg://"):
-        package, _, rel = path[len("pkg://"):].partition("/")
-        spec = importlib.util.find_spec(package)
-        if spec is None or not spec.submodule_search_locations:
-            raise ConfigError(
-                f"robot.mjcf.path: package {package!r} is not installed "
-                f"(install the robots extra: pip install -e '.[robots]')"
-            )
-        resolved = Path(next(iter(spec.submodule_search_locations))) / rel
-    else:
-        resolved = Path(path).expanduser()
-    if not resolved.is_file():
-        raise ConfigError(f"robot.mjcf.path: MJCF file not found: {resolved}")
-    return resolved
+    return resolve_file(path, "robot.mjcf.path", "install the robots extra: pip install -e '.[robots]'")
 
 
 def load_mjcf_robot(cfg: RobotConfig) -> mujoco.MjSpec:

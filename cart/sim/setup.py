@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
@@ -19,9 +20,22 @@ def _obj(node: DictConfig):
     return OmegaConf.to_object(node)
 
 
+def robot_for_controller(cfg: DictConfig) -> RobotConfig:
+    """``cfg.robot`` as the controller needs it: a controller config with ``actuator`` (a learned
+    policy's PD) sets the servo gains, one with ``stand_height`` the nominal base height."""
+    robot: RobotConfig = _obj(cfg.robot)
+    ctl = cfg.controller
+    if ctl.get("actuator") is not None:
+        robot = replace(robot, kp=float(ctl.actuator.kp), kv=float(ctl.actuator.kd),
+                        torque_limit=float(ctl.actuator.torque_limit))
+    if ctl.get("stand_height") is not None:
+        robot = replace(robot, h0=float(ctl.stand_height))
+    return robot
+
+
 def world_from_config(cfg: DictConfig, seed: int | None = None, difficulty: float | None = None) -> World:
     task: TaskConfig = _obj(cfg.task)
-    robot: RobotConfig = _obj(cfg.robot)
+    robot = robot_for_controller(cfg)
     terrain: TerrainConfig = _obj(cfg.terrain)
     surfaces: SurfaceLibrary = _obj(cfg.surfaces)
     physics: PhysicsConfig = _obj(cfg.physics)
@@ -47,10 +61,15 @@ def check_controller_accepts(cfg: DictConfig) -> None:
     """Refuse (one line) a TSS library (``cfg.tss``) that commands a channel ``cfg.controller``
     does not accept, and a controller class that does not declare its channels."""
     target = str(cfg.controller._target_)
-    channels = getattr(get_class(target), "channels", None)
+    cls = get_class(target)
+    channels = getattr(cls, "channels", None)
     if not channels or not set(channels) <= set(COMMAND_CHANNELS):
         raise ConfigError(f"controller._target_={target}: must declare `channels`, a subset of "
                           f"{', '.join(COMMAND_CHANNELS)}")
+    if hasattr(cls, "check_config"):  # e.g. a policy file against its YAML and the robot
+        params = OmegaConf.to_container(cfg.controller, resolve=True)
+        params.pop("_target_")
+        cls.check_config(params, robot_for_controller(cfg), cfg.physics.timestep * cfg.physics.control_substeps)
     sequences = build_library(OmegaConf.to_object(cfg.tss)).sequences
     check_library_channels(sequences, tuple(channels), target.rsplit(".", 1)[-1])
 
