@@ -7,7 +7,10 @@ Side by side in one run on the same model and terrain:
   * physics steps/s inside branch rollouts (controller, cost and fall checks in the loop),
     their ratio under ``ratio``,
   * end-to-end labelled samples/s of ``cart.generate`` with 1 and with 2 workers
-    (``samples_per_s`` is the 1-worker figure; ``worker_speedup`` = 2-worker / 1-worker).
+    (``samples_per_s`` is the 1-worker figure; ``worker_speedup`` = 2-worker / 1-worker),
+  * the branch ratio and 1-worker samples/s again with the ONNX policy controller on the
+    Go2 MJCF (``labelling_ratio_policy``, ``samples_per_s_policy``): one onnxruntime call
+    with batch K per control tick.
 Writes benchmarks/results/labelling_throughput.json.
 
     python benchmarks/labelling_throughput.py [--samples 48] [--decisions 4] [overrides ...]
@@ -33,6 +36,7 @@ from cart.data.generation import generate
 from cart.tss import build_library
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
+POLICY = ["robot=go2_mjcf", "controller=onnx_policy", "tss.dhs=[0.0]"]
 
 
 class _Recording:
@@ -44,8 +48,8 @@ class _Recording:
     def get_state(self):
         return self.inner.get_state()
 
-    def compute_batch(self, state, datas, commands, inputs=None):
-        self.inner.compute_batch(state, datas, commands, inputs)
+    def compute_batch(self, state, datas, commands):
+        self.inner.compute_batch(state, datas, commands)
         self.controls.append([d.ctrl.copy() for d in datas])
 
 
@@ -103,12 +107,17 @@ def main() -> None:
     args = parser.parse_args()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose("generate", overrides=args.overrides)
+        policy_cfg = compose("generate", overrides=[*args.overrides, *POLICY])
     result = {"robot": cfg.robot.name, "terrain": cfg.terrain.name, "overrides": args.overrides}
     result.update(branch_ratio(cfg, args.decisions))
     one = samples_per_s(cfg, args.samples, 1)
     two = samples_per_s(cfg, args.samples, 2)
-    result.update({"samples_per_s": one, "samples_per_s_2_workers": two, "worker_speedup": two / one,
-                   "mujoco": mujoco.__version__})
+    result.update({"samples_per_s": one, "samples_per_s_2_workers": two, "worker_speedup": two / one})
+    policy = branch_ratio(policy_cfg, args.decisions)
+    result.update({"policy_overrides": POLICY, "policy_num_candidates": policy["num_candidates"],
+                   "policy_branch_steps_per_s": policy["branch_steps_per_s"],
+                   "policy_raw_steps_per_s": policy["raw_steps_per_s"], "labelling_ratio_policy": policy["ratio"],
+                   "samples_per_s_policy": samples_per_s(policy_cfg, args.samples, 1), "mujoco": mujoco.__version__})
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps(result))

@@ -3,8 +3,10 @@
 
 Measures, side by side in one run on the same model and terrain: raw ``mj_step`` steps/s
 (controls frozen), and physics steps/s when the trot controller computes new controls
-every 10 steps. Writes benchmarks/results/sim_throughput.json; ``ratio`` is
-controller-in-the-loop / raw (1.0 would mean the controller costs nothing).
+every 10 steps; then the same for the ONNX policy controller on its robot (Go2 MJCF,
+``controller=onnx_policy``). Writes benchmarks/results/sim_throughput.json; ``ratio`` is
+controller-in-the-loop / raw for the trot (1.0 would mean the controller costs nothing),
+``ratio_policy`` the same for the policy (raw physics of its own robot).
 
     python benchmarks/sim_throughput.py [--robot anymal] [--terrain rough] [--seconds 10] [--repeats 3]
 """
@@ -30,9 +32,12 @@ from cart.sim.world import place_robot
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
-def measure(robot: str, terrain: str, seconds: float, repeats: int) -> dict:
+POLICY = ["robot=go2_mjcf", "controller=onnx_policy"]
+
+
+def measure(overrides: list[str], seconds: float, repeats: int) -> dict:
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose("walk", overrides=[f"robot={robot}", f"terrain={terrain}"])
+        cfg = compose("walk", overrides=overrides)
     world = world_from_config(cfg)
     physics, layout = world.compile()
     m, d = physics.model.ptr, physics.data.ptr
@@ -65,12 +70,8 @@ def measure(robot: str, terrain: str, seconds: float, repeats: int) -> dict:
         raw.append(run_raw())
         ctl.append(run_controlled())
     best_raw, best_ctl = max(raw), max(ctl)
-    return {
-        "robot": robot, "terrain": terrain, "simulated_seconds": seconds, "repeats": repeats,
-        "raw_steps_per_s": best_raw, "controller_steps_per_s": best_ctl, "ratio": best_ctl / best_raw,
-        "controller_us_per_tick": (substeps / best_ctl - substeps / best_raw) * 1e6,
-        "mujoco": mujoco.__version__, "python": platform.python_version(), "machine": platform.machine(),
-    }
+    return {"raw_steps_per_s": best_raw, "controller_steps_per_s": best_ctl, "ratio": best_ctl / best_raw,
+            "controller_us_per_tick": (substeps / best_ctl - substeps / best_raw) * 1e6}
 
 
 def main() -> None:
@@ -81,7 +82,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "sim_throughput.json")
     args = parser.parse_args()
-    result = measure(args.robot, args.terrain, args.seconds, args.repeats)
+    result = {"robot": args.robot, "terrain": args.terrain, "simulated_seconds": args.seconds, "repeats": args.repeats}
+    result.update(measure([f"robot={args.robot}", f"terrain={args.terrain}"], args.seconds, args.repeats))
+    policy = measure([*POLICY, f"terrain={args.terrain}"], args.seconds, args.repeats)
+    result.update({"policy_overrides": POLICY, **{f"policy_{k}": v for k, v in policy.items() if k != "ratio"},
+                   "ratio_policy": policy["ratio"], "mujoco": mujoco.__version__,
+                   "python": platform.python_version(), "machine": platform.machine()})
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps(result))

@@ -105,11 +105,15 @@ def test_foreign_and_damaged_files_are_one_line_without_unsafe_advice(tmp_path):
 def test_a_model_of_another_world_is_refused(tmp_path):
     path, cfg, library = _saved(tmp_path)
     _, card = load_model(path)
-    ok = dict(robot="anymal", library=library, image_size=[24, 32], scan_size=128, proprio_window=20, path=path)
+    trot = "cart.sim.control.trot.TrotController"
+    assert card.controller == trot
+    ok = dict(robot="anymal", library=library, image_size=[24, 32], scan_size=128, proprio_window=20, path=path,
+              controller=trot)
     check_compatible(card, **ok)
     other = build_library(OmegaConf.to_object(compose("train", "tss.seq_len=2").tss))
     for change, needle in (({"robot": "go2"}, "robot"), ({"image_size": [72, 128]}, "image"),
-                           ({"library": other}, "library hash")):
+                           ({"library": other}, "library hash"),
+                           ({"controller": "cart.sim.control.onnx_policy.OnnxPolicyController"}, "controller")):
         with pytest.raises(CheckpointError, match=needle):
             check_compatible(card, **{**ok, **change})
     result = _evaluate(tmp_path, path, "robot=go2")

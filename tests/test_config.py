@@ -67,16 +67,23 @@ def test_yaml_states_only_what_differs_from_its_schema():
     default is a second copy that would drift."""
     import yaml
 
-    from cart.config.store import SCHEMAS
+    from cart.config.store import NAMED_SCHEMAS, SCHEMAS
 
-    repeats = []
-    for group, schema in SCHEMAS.items():
-        defaults = OmegaConf.to_container(OmegaConf.structured(schema))
+    schemas = {**{(group, "schema"): node for group, node in SCHEMAS.items()}, **NAMED_SCHEMAS}
+    repeats, checked = [], set()
+    for group in SCHEMAS:
         for path in sorted((CONF / group).glob("*.yaml")):
-            for dotted, value in _leaves(yaml.safe_load(path.read_text()) or {}):
+            text = yaml.safe_load(path.read_text()) or {}
+            # the schema a file extends is the first entry of its defaults list (else the group's own)
+            named = [d for d in text.get("defaults", []) if isinstance(d, str) and (group, d) in schemas]
+            key = (group, named[0] if named else "schema")
+            checked.add(key)
+            defaults = OmegaConf.to_container(OmegaConf.structured(schemas[key]))
+            for dotted, value in _leaves(text):
                 if _schema_default(defaults, dotted) == value:
                     repeats.append(f"{path.relative_to(CONF)}: {dotted}")
     assert not repeats, "repeats the schema default: " + ", ".join(repeats)
+    assert ("controller", "onnx_policy_schema") in checked
 
 
 def test_a_robot_file_overrides_the_schema_and_merges_the_rest():

@@ -50,7 +50,10 @@ def test_every_experiment_changes_the_training_setup(name):
     for entry in spec.get("defaults", []):  # e.g. {"override /robot": "anymal"}
         ((key, option),) = entry.items()
         group = key.removeprefix("override /")
-        assert cfg[group].name == option, f"{name}: {group}"
+        if "name" in cfg[group]:
+            assert cfg[group].name == option, f"{name}: {group}"
+        else:  # e.g. controller: the option's class
+            assert cfg[group]._target_ == compose("train", f"{group}={option}")[group]._target_, f"{name}: {group}"
     assert OmegaConf.to_container(cfg, resolve=False) != OmegaConf.to_container(base, resolve=False)
 
 
@@ -142,6 +145,21 @@ def test_training_logs_closed_loop_metrics_and_ends_with_the_evaluation(tmp_path
     for epochwise in ("closed_loop/success_rate/cart", "closed_loop/angular_rate_var/nominal",
                       "closed_loop_final/avg_improvement/nominal"):
         assert epochwise in logged
+
+
+def test_the_whole_pipeline_runs_over_the_onnx_policy(tmp_path):
+    """Generate, train, evaluate with controller=onnx_policy (no dh axis); the model records the
+    controller and is refused over the trot."""
+    run = tmp_path / "run"
+    over = ("robot=go2_mjcf", "controller=onnx_policy", "tss.dhs=[0.0]")
+    out = last_json(run_train(tmp_path, "debug=default", *over, f"hydra.run.dir={run}"))
+    assert set(out["evaluation"]["success_rate"]) == {"nominal", "oracle", "cart"}
+    _, card = load_model(run / "model.pt")
+    assert card.robot == "go2_mjcf" and card.controller.endswith("OnnxPolicyController")
+    result = subprocess.run([sys.executable, "-m", "cart.evaluate", f"ckpt={run / 'model.pt'}", "robot=go2_mjcf",
+                             *TINY[:4], "tss.dhs=[0.0]", "task.image_height=24", "task.image_width=32",
+                             f"hydra.run.dir={tmp_path / 'ev'}"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2 and "controller._target_" in result.stderr, result.stderr[-2000:]
 
 
 def test_missing_checkpoint_is_a_clear_error(tmp_path):

@@ -37,3 +37,14 @@ def test_go2_mjcf_walks_on_flat_at_commanded_speed():
     metrics = walk(compose_walk("robot=go2_mjcf", "terrain=flat", "speed=0.4"))
     assert not metrics["fell"], metrics
     assert _speed(metrics) == pytest.approx(0.4, rel=0.15), metrics
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("terrain", ANYMAL_TERRAINS)
+def test_go2_policy_walks_20s(terrain, seed):
+    """The rl_sar Go2 PPO policy (controller=onnx_policy) on the Go2 MJCF, at 0.5 m/s."""
+    metrics = walk(compose_walk("robot=go2_mjcf", "controller=onnx_policy", f"terrain={terrain}", "difficulty=0.3",
+                                "speed=0.5", f"seed={seed}"))
+    assert not metrics["fell"], metrics
+    assert _speed(metrics) == pytest.approx(0.5, rel=0.15), metrics

@@ -19,5 +19,6 @@ def load_checkpoint(path: str, cfg: DictConfig | None = None):
     if cfg is not None:
         check_compatible(card, str(cfg.robot.name), build_library(OmegaConf.to_object(cfg.tss)),
                          [int(cfg.task.image_height), int(cfg.task.image_width)],
-                         int(cfg.task.scan_rows) * int(cfg.task.scan_cols), int(cfg.task.proprio_window), path)
+                         int(cfg.task.scan_rows) * int(cfg.task.scan_cols), int(cfg.task.proprio_window), path,
+                         str(cfg.controller._target_))
     return model

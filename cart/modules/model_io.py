@@ -37,7 +37,8 @@ from cart.modules.visual import VisualEncoder
 from cart.tss import SequenceLibrary, build_library
 
 FORMAT = "cart-model/2"
-RECORDED = ("model", "tss", "seed", "robot", "task", "cost")  # the parts of a run's config a checkpoint needs
+# the parts of a run's config a checkpoint needs
+RECORDED = ("model", "tss", "seed", "robot", "controller", "task", "cost")
 
 # role in CARTModule -> the classes a file may name for it
 ALLOWED: dict[str, dict[str, type]] = {
@@ -73,6 +74,9 @@ class ModelCard:
     tss: dict = field(default_factory=dict)
     selection: dict = field(default_factory=dict)  # e.g. {"margin": 0.02}: chosen on validation courses
     metrics: dict = field(default_factory=dict)
+    # The low-level controller the labels were measured over (its _target_, compared, never
+    # instantiated); "" in cards written before it was recorded, which are not checked for it.
+    controller: str = ""
 
 
 # -- validation of the stored data -------------------------------------------------------------
@@ -166,7 +170,9 @@ def model_card(config: Mapping, library: SequenceLibrary, metrics: Mapping | Non
                selection: Mapping | None = None) -> ModelCard:
     task, model = config["task"], config["model"]
     proprio = (model.get("proprio") or {}).get("in_dim") if isinstance(model.get("proprio"), Mapping) else None
+    controller = config.get("controller")
     return ModelCard(robot=str(config["robot"]["name"]), library_hash=library.content_hash,
+                     controller=str(controller["_target_"]) if isinstance(controller, Mapping) else "",
                      image_size=[int(task["image_height"]), int(task["image_width"])],
                      scan_size=int(task["scan_rows"]) * int(task["scan_cols"]),
                      proprio_shape=[int(task["proprio_window"]), int(proprio or 0)],
@@ -235,12 +241,14 @@ def load_model(path: str | Path) -> tuple[CARTModule, ModelCard]:
 
 
 def check_compatible(card: ModelCard, robot: str, library: SequenceLibrary, image_size: list[int],
-                     scan_size: int, proprio_window: int, path: str | Path) -> None:
-    """Refuse a model trained for another world: robot, observation sizes or library."""
+                     scan_size: int, proprio_window: int, path: str | Path, controller: str = "") -> None:
+    """Refuse a model trained for another world: robot, controller, observation sizes or library."""
     checks = [("robot", card.robot, robot), ("task.image_height/width", list(card.image_size), list(image_size)),
               ("task.scan_rows x scan_cols", card.scan_size, scan_size),
               ("task.proprio_window", card.proprio_shape[0], proprio_window),
               ("tss (library hash)", card.library_hash, library.content_hash)]
+    if card.controller and controller:
+        checks.append(("controller._target_", card.controller, controller))
     for key, theirs, ours in checks:
         if theirs != ours:
             raise CheckpointError(f"ckpt: {path} was trained with {key} = {theirs}, this run has {ours}; "

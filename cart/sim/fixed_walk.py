@@ -11,6 +11,7 @@ from dm_control import composer
 from omegaconf import DictConfig
 
 from cart.config.validate import check_range, validate_world
+from cart.errors import ConfigError
 from cart.sim.metrics import episode_metrics
 from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.task import TraversalTask
@@ -36,7 +37,11 @@ def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.
     env = composer.Environment(task, time_limit=float(cfg.duration), random_state=np.random.RandomState(cfg.seed),
                                strip_singleton_obs_buffer_dim=True)
     step = env.reset()
-    task.controller.foot_offset_y = float(foot_offset_y)
+    if foot_offset_y and not hasattr(task.controller, "foot_offset_y"):
+        raise ConfigError(f"controller._target_={cfg.controller._target_}: cannot inject a stance-foot offset "
+                          "(the dq-vibration study needs controller=trot)")
+    if hasattr(task.controller, "foot_offset_y"):
+        task.controller.foot_offset_y = float(foot_offset_y)
     video = FollowVideo(env.physics.model.ptr, task.layout) if cfg.video else None
     action = np.array([cfg.alpha, cfg.dh])
     while not step.last():
