@@ -5,7 +5,9 @@ metrics each checkpoint recorded. Writes benchmarks/results/closed_loop_ablation
 
     python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN] ... [KEY=VALUE ...]
 
-``@MARGIN`` overrides the stored do-no-harm margin (``@0``: none). The trials go to
+``@MARGIN`` overrides the stored do-no-harm margin (``@0``: none). Each variant is driven
+with the TSS library its checkpoint was trained with (its card's ``tss``: a ``tss.seq_len=4``
+variant beside ``seq_len=2`` ones). The trials go to
 benchmarks/results/closed_loop_ablation_run/ (or out=DIR) and resume there; the baselines
 run once and every variant reuses them.
 """
@@ -30,6 +32,14 @@ _OFFLINE_KEYS = ("regret", "nominal_regret", "fall_regret", "choice_falls", "nom
 OFFLINE = tuple(f"{split}/{k}" for split in ("test", "val") for k in _OFFLINE_KEYS)
 
 
+def library_overrides(tss: dict) -> list[str]:
+    """Hydra overrides that rebuild a checkpoint's stored TSS library settings."""
+    def value(v) -> str:
+        return "[" + ",".join(map(str, v)) + "]" if isinstance(v, list) else str(v)
+
+    return [f"tss.{key}={value(v)}" for key, v in sorted(tss.items())]
+
+
 def main(argv: list[str]) -> dict:
     out, argv_rest = split_out(argv, RESULTS / "closed_loop_ablation_run")
     variants, overrides = [], []
@@ -44,9 +54,10 @@ def main(argv: list[str]) -> dict:
         raise ConfigError("variants: give at least one NAME=CKPT[@MARGIN]")
     table = {}
     for name, ckpt, margin in variants:
-        cfg = evaluation_config([*DEFAULTS, *overrides, f"ckpt={ckpt}", *([f"eval.margin={margin}"] if margin else [])])
-        rows = run_trials(cfg, out)
         model, card = load_model(ckpt)
+        cfg = evaluation_config([*DEFAULTS, *library_overrides(card.tss), *overrides, f"ckpt={ckpt}",
+                                 *([f"eval.margin={margin}"] if margin else [])])
+        rows = run_trials(cfg, out)
         h = headline(rows, n_boot=int(cfg.eval.bootstrap))
         table[name] = {"ckpt": ckpt, "margin": float(margin) if margin else model.margin, "heads": model.heads,
                        **{k: h[k] for k in ("success", "success_gain_pts", "success_gain_ci95", "rate_var_ratio_ci95",
