@@ -81,14 +81,16 @@ def fit(cfg: DictConfig, data_dir: str, loggers: list) -> tuple[CARTModule, dict
     library = build_library(OmegaConf.to_object(cfg.tss))
     dm = CartDataModule(data_dir, batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
                         num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed),
-                        test_fraction=cfg.data.test_fraction)
+                        test_fraction=cfg.data.test_fraction, curriculum_epochs=int(cfg.data.curriculum_epochs))
     dm.setup()
     model = build_model(cfg, library, dm.train_set.vocab)
     callbacks = instantiate_all(cfg.callbacks)
     for cb in callbacks:
         if hasattr(cb, "bind_world"):  # closed-loop callbacks drive the run's own world
             cb.bind_world(cfg)
-    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
+    # a curriculum's training set changes each epoch: the loader is rebuilt every epoch
+    reload = {"reload_dataloaders_every_n_epochs": 1} if cfg.data.curriculum_epochs > 1 else {}
+    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False, **reload)
     trainer.fit(model, datamodule=dm, ckpt_path=cfg.ckpt_path)
     metrics = {k: float(v) for k, v in trainer.callback_metrics.items() if k.startswith("val/")}
     best = getattr(trainer.checkpoint_callback, "best_model_path", "") if trainer.checkpoint_callback else ""

@@ -9,7 +9,9 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from conftest import ROOT
 
@@ -193,3 +195,28 @@ def test_multirun_jobs_through_submitit_local(reference, tmp_path):
     assert len(manifest["shards"]) == 4
     ref_manifest = json.loads((Path(reference["dir"]) / "manifest.json").read_text())
     assert manifest == ref_manifest
+
+
+def test_curriculum_subset_on_a_hand_example():
+    from cart.data.datamodule import curriculum_subset
+
+    difficulty = np.array([0.0, 0.1, 0.3, 0.6, 0.3])
+    assert curriculum_subset(difficulty, 0, 3).tolist() == [0, 1]  # cap 0.2
+    assert curriculum_subset(difficulty, 1, 3).tolist() == [0, 1, 2, 4]  # cap 0.4
+    assert curriculum_subset(difficulty, 2, 3).tolist() == [0, 1, 2, 3, 4]
+    assert curriculum_subset(difficulty, 0, 0).tolist() == [0, 1, 2, 3, 4]  # off
+
+
+def test_a_curriculum_admits_the_easiest_training_samples_first(reference):
+    dm = CartDataModule(reference["dir"], batch_size=4, curriculum_epochs=3)
+    dm.setup()
+    difficulty = dm.train_difficulty
+    assert len(difficulty) == len(dm.train_set) and len(set(difficulty.tolist())) >= 2
+    sizes = []
+    for epoch in range(4):
+        dm.trainer = SimpleNamespace(current_epoch=epoch)
+        admitted = dm.train_dataloader().dataset
+        sizes.append(len(admitted))
+        cap = difficulty.min() + (difficulty.max() - difficulty.min()) * min(1.0, (epoch + 1) / 3)
+        assert difficulty[admitted.indices].max() <= cap + 1e-6
+    assert sizes == sorted(sizes) and sizes[0] < sizes[-1] == len(dm.train_set)

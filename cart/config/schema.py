@@ -289,6 +289,9 @@ class DataConfig:
     val_fraction: float = 0.2  # of episodes, not samples: no leakage between splits; chooses the checkpoint
     test_fraction: float = 0.1  # of episodes, for the reported test/* metrics: never seen by any choice
     loader_workers: int = 0
+    # > 1: a curriculum over this many epochs: training samples enter easiest first, the
+    # difficulty cap rising linearly over their range (cart.data.datamodule.curriculum_subset); 0: all at once
+    curriculum_epochs: int = 0
 
 
 @dataclass

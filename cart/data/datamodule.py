@@ -15,7 +15,7 @@ import h5py
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import DataLoader, Dataset, Subset
 
 from cart.data.generation import MANIFEST
 from cart.data.shards import DatasetError, open_shard, sha256_file
@@ -130,14 +130,33 @@ def split_by_episode(episodes: np.ndarray, val_fraction: float, seed: int = 0, t
 
 def index_dataset(directory: Path, verify: bool = True) -> tuple[dict, list[tuple[str, int, int]], dict]:
     """Manifest, every (shard file, row, episode), and the surface-class vocabularies."""
+    manifest, rows, vocab, _ = _index(directory, verify)
+    return manifest, rows, vocab
+
+
+def _index(directory: Path, verify: bool) -> tuple[dict, list[tuple[str, int, int]], dict, list[float]]:
+    """:func:`index_dataset` plus each row's course difficulty."""
     manifest = load_manifest(directory, verify)
-    rows, names = [], {"visual": set(), "physical": set()}
+    rows, names, difficulty = [], {"visual": set(), "physical": set()}, []
     for shard in manifest["shards"]:
         with open_shard(Path(directory) / shard["file"]) as f:
             rows += [(shard["file"], r, int(e)) for r, e in enumerate(f["episode"][:])]
+            difficulty += [float(d) for d in f["difficulty"][:]]
             for key in names:
                 names[key].update(v.decode() for v in f[key][:])
-    return manifest, rows, {k: sorted(v) for k, v in names.items()}
+    return manifest, rows, {k: sorted(v) for k, v in names.items()}, difficulty
+
+
+def curriculum_subset(difficulty: np.ndarray, epoch: int, epochs: int) -> np.ndarray:
+    """Indices of the training samples a curriculum admits at ``epoch`` (0-based): difficulty
+    <= a cap that rises linearly over the samples' difficulty range, ``(epoch + 1) / epochs``
+    of the way from the lowest to the highest (all from epoch ``epochs - 1`` on); ``epochs``
+    <= 1 admits everything."""
+    if epochs <= 1 or len(difficulty) == 0:
+        return np.arange(len(difficulty))
+    lo, hi = float(difficulty.min()), float(difficulty.max())
+    cap = lo + (hi - lo) * min(1.0, (epoch + 1) / epochs)
+    return np.flatnonzero(difficulty <= cap + 1e-9)
 
 
 class CartDataModule(L.LightningDataModule):
@@ -145,9 +164,14 @@ class CartDataModule(L.LightningDataModule):
     on-policy aggregation appended); every directory is verified against its manifest."""
 
     def __init__(self, directory: str | Path | list[str | Path], batch_size: int = 64, val_fraction: float = 0.2,
-                 num_workers: int = 0, split_seed: int = 0, cache: bool = True, test_fraction: float = 0.0) -> None:
+                 num_workers: int = 0, split_seed: int = 0, cache: bool = True, test_fraction: float = 0.0,
+                 curriculum_epochs: int = 0) -> None:
         super().__init__()
         self.test_fraction = test_fraction
+        # > 1: the training set grows from the easiest courses (see curriculum_subset); the
+        # trainer must then reload the training loader every epoch
+        self.curriculum_epochs = curriculum_epochs
+        self.train_difficulty = np.zeros(0)
         self.directories = [Path(d) for d in (directory if isinstance(directory, (list, tuple)) else [directory])]
         self.directory = self.directories[0]
         self.batch_size, self.val_fraction = batch_size, val_fraction
@@ -160,32 +184,39 @@ class CartDataModule(L.LightningDataModule):
     def setup(self, stage: str | None = None) -> None:
         if self.train_set is not None:
             return
-        rows, names = [], {"visual": set(), "physical": set()}
+        rows, names, difficulty = [], {"visual": set(), "physical": set()}, []
         for i, directory in enumerate(self.directories):
-            manifest, found, vocab = index_dataset(directory)
+            manifest, found, vocab, found_difficulty = _index(directory, verify=True)
             self.manifest = self.manifest or manifest
             # episode ids are unique within a directory; the directory's index makes them unique across
             rows += [(str((directory / f).resolve()), r, i * _EPISODE_SPAN + e) for f, r, e in found]
+            difficulty += found_difficulty
             for key in names:
                 names[key].update(vocab[key])
         vocab = {k: sorted(v) for k, v in names.items()}
         train_eps, val_eps, test_eps = split_by_episode(np.array([e for *_, e in rows]), self.val_fraction,
                                                         self.split_seed, self.test_fraction)
         pick = lambda eps: [(f, r) for f, r, e in rows if e in eps]  # noqa: E731
+        self.train_difficulty = np.array([d for (*_, e), d in zip(rows, difficulty, strict=True) if e in train_eps])
         self.train_set = LabelledRollouts(self.directory, pick(train_eps), vocab, self.cache)
         self.val_set = LabelledRollouts(self.directory, pick(val_eps), vocab, self.cache)
         self.test_set = self.val_set if test_eps is val_eps else \
             LabelledRollouts(self.directory, pick(test_eps), vocab, self.cache)
 
-    def _loader(self, dataset: Dataset, shuffle: bool) -> DataLoader:
-        generator = torch.Generator().manual_seed(self.split_seed)
+    def _loader(self, dataset: Dataset, shuffle: bool, epoch: int = 0) -> DataLoader:
+        # a loader rebuilt each epoch (the curriculum) gets its own order each epoch
+        generator = torch.Generator().manual_seed(self.split_seed + 100_003 * epoch)
         # a training batch of one sample would break BatchNorm: drop it when the split leaves one
         drop_last = shuffle and len(dataset) % self.batch_size == 1 and len(dataset) > 1
         return DataLoader(dataset, batch_size=self.batch_size, shuffle=shuffle, num_workers=self.num_workers,
                           generator=generator, persistent_workers=self.num_workers > 0, drop_last=drop_last)
 
     def train_dataloader(self) -> DataLoader:
-        return self._loader(self.train_set, shuffle=True)
+        if self.curriculum_epochs <= 1:
+            return self._loader(self.train_set, shuffle=True)
+        epoch = self.trainer.current_epoch if self.trainer is not None else 0
+        admitted = curriculum_subset(self.train_difficulty, epoch, self.curriculum_epochs)
+        return self._loader(Subset(self.train_set, admitted.tolist()), shuffle=True, epoch=epoch)
 
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.val_set, shuffle=False)

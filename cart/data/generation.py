@@ -71,6 +71,7 @@ def validate_data(cfg: DictConfig) -> DataConfig:
               ("data.num_samples", data.num_samples >= 1, ">= 1"), ("data.shard_size", data.shard_size >= 1, ">= 1"),
               ("data.workers", data.workers >= 1, ">= 1"), ("data.max_decisions", data.max_decisions >= 1, ">= 1"),
               ("data.p_best", 0.0 <= data.p_best <= 1.0, "in [0, 1]"),
+              ("data.curriculum_epochs", data.curriculum_epochs >= 0, ">= 0"),
               ("data.num_jobs", data.num_jobs >= 1, ">= 1"),
               ("data.job", 0 <= data.job < data.num_jobs, "in [0, data.num_jobs)")]
     for key, ok, allowed in checks:
