@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from dm_control import composer
+from hydra.utils import get_class
 from omegaconf import DictConfig
 
 from cart.config.validate import check_range, validate_world
@@ -24,6 +25,10 @@ def validate_walk(cfg: DictConfig) -> None:
     check_range(cfg, "speed", 0.0, 3.0)
     check_range(cfg, "alpha", 0.0, 2.0)
     check_range(cfg, "dh", -0.2, 0.2)
+    channels = getattr(get_class(str(cfg.controller._target_)), "channels", ())
+    if cfg.dh != 0 and "body_height" not in channels:
+        raise ConfigError(f"dh={cfg.dh}: controller {cfg.controller._target_} has no body-height channel "
+                          f"(its channels: {', '.join(channels)}); use dh=0")
 
 
 def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.0) -> dict:
