@@ -8,8 +8,9 @@ metrics each checkpoint recorded. Writes benchmarks/results/closed_loop_ablation
 ``@MARGIN`` overrides the stored do-no-harm margin (``@0``: none). Each variant is driven
 with the TSS library its checkpoint was trained with (its card's ``tss``: a ``tss.seq_len=4``
 variant beside ``seq_len=2`` ones). The trials go to
-benchmarks/results/closed_loop_ablation_run/ (or out=DIR) and resume there; the baselines
-run once and every variant reuses them.
+benchmarks/results/closed_loop_ablation_run/ (or out=DIR), one subdirectory per library
+(``lib-<hash>``), and resume there; the baselines run once per library and every variant
+with that library reuses them.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def main(argv: list[str]) -> dict:
         model, card = load_model(ckpt)
         cfg = evaluation_config([*DEFAULTS, *library_overrides(card.tss), *overrides, f"ckpt={ckpt}",
                                  *([f"eval.margin={margin}"] if margin else [])])
-        rows = run_trials(cfg, out)
+        rows = run_trials(cfg, out / f"lib-{card.library_hash}")
         h = headline(rows, n_boot=int(cfg.eval.bootstrap))
         table[name] = {"ckpt": ckpt, "margin": float(margin) if margin else model.margin, "heads": model.heads,
                        **{k: h[k] for k in ("success", "success_gain_pts", "success_gain_ci95", "rate_var_ratio_ci95",

@@ -121,3 +121,13 @@ def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
     cfg.eval.margin = 0.05
     assert fingerprint(cfg) == plain_fp  # nominal's trials are reused under any margin
     assert model_digests(cfg)["cart"] != plain["cart"] and model_digests(cfg)["cart"].endswith(":margin=0.05")
+
+
+def test_training_only_options_keep_an_evaluations_fingerprint():
+    from cart.eval.trial_store import fingerprint
+
+    base = fingerprint(compose("evaluate"))
+    assert fingerprint(compose("evaluate", "data.curriculum_epochs=10", "data.num_samples=99",
+                               "model.loss.fall_weight=2.0")) == base
+    for changed in ("data.warmup_decisions=2", "task.speed=0.5", "tss.seq_len=4", "controller.period=0.4"):
+        assert fingerprint(compose("evaluate", changed)) != base, changed

@@ -25,6 +25,8 @@ _SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "
                    "noise")
 
 
+_TRIAL_DATA_KEYS = ("warmup_decisions",)  # the data keys a closed-loop trial reads (cart.eval.runner)
+
 # What a trial row means, beside the config: raised when the code measures a row differently
 # (2: a decision's realised cost tracks the reference velocity its tick's command was made
 # from, as the labels do), so an older directory is refused instead of mixed with new rows.
@@ -32,10 +34,17 @@ TRIAL_FORMAT = 2
 
 
 def fingerprint(cfg: DictConfig) -> str:
-    """What makes a model-free trial's result: the config minus the trial selection, and the row format."""
+    """What makes a model-free trial's result: the config minus the trial selection, and the row format.
+
+    Of the training sections only what a trial reads is kept (``data.warmup_decisions``; nothing
+    of ``model``: a model-based method's trials are keyed by its checkpoint's digest), so a new
+    training option does not orphan every stored evaluation."""
     spec = OmegaConf.to_container(cfg, resolve=True)
     for k in _SELECTION_KEYS:
         spec["eval"].pop(k, None)
+    spec.pop("model", None)
+    if "data" in spec:
+        spec["data"] = {k: spec["data"][k] for k in _TRIAL_DATA_KEYS if k in spec["data"]}
     spec.pop("ckpt", None)
     spec["trial_format"] = TRIAL_FORMAT
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
