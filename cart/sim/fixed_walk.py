@@ -42,11 +42,11 @@ def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.
     env = composer.Environment(task, time_limit=float(cfg.duration), random_state=np.random.RandomState(cfg.seed),
                                strip_singleton_obs_buffer_dim=True)
     step = env.reset()
-    if foot_offset_y and not hasattr(task.controller, "foot_offset_y"):
-        raise ConfigError(f"controller._target_={cfg.controller._target_}: cannot inject a stance-foot offset "
-                          "(the dq-vibration study needs controller=trot)")
     if hasattr(task.controller, "foot_offset_y"):
         task.controller.foot_offset_y = float(foot_offset_y)
+    elif foot_offset_y:
+        raise ConfigError(f"controller._target_={cfg.controller._target_}: cannot inject a stance-foot offset "
+                          "(the dq-vibration study needs controller=trot)")
     video = FollowVideo(env.physics.model.ptr, task.layout) if cfg.video else None
     action = np.array([cfg.alpha, cfg.dh])
     while not step.last():

@@ -44,12 +44,16 @@ def world_from_config(cfg: DictConfig, seed: int | None = None, difficulty: floa
                        physics, image_size=(task.image_height, task.image_width))
 
 
+def _controller_spec(cfg: DictConfig) -> tuple[type, dict, float]:
+    """The class ``controller._target_`` names, its other params, and the control period."""
+    params = OmegaConf.to_container(cfg.controller, resolve=True)
+    return get_class(params.pop("_target_")), params, cfg.physics.timestep * cfg.physics.control_substeps
+
+
 def controller_factory(cfg: DictConfig, robot: RobotConfig) -> Callable[[RobotLayout], LowLevelController]:
     """A function layout -> controller (the class named by ``controller._target_``), so a
     task can build its controller once its model is compiled."""
-    control_dt = cfg.physics.timestep * cfg.physics.control_substeps
-    params = OmegaConf.to_container(cfg.controller, resolve=True)
-    cls = get_class(params.pop("_target_"))
+    cls, params, control_dt = _controller_spec(cfg)
 
     def make(layout: RobotLayout) -> LowLevelController:
         return cls(robot, layout, control_dt, **params)
@@ -61,15 +65,13 @@ def check_controller_accepts(cfg: DictConfig) -> None:
     """Refuse (one line) a TSS library (``cfg.tss``) that commands a channel ``cfg.controller``
     does not accept, and a controller class that does not declare its channels."""
     target = str(cfg.controller._target_)
-    cls = get_class(target)
+    cls, params, control_dt = _controller_spec(cfg)
     channels = getattr(cls, "channels", None)
     if not channels or not set(channels) <= set(COMMAND_CHANNELS):
         raise ConfigError(f"controller._target_={target}: must declare `channels`, a subset of "
                           f"{', '.join(COMMAND_CHANNELS)}")
     if hasattr(cls, "check_config"):  # e.g. a policy file against its YAML and the robot
-        params = OmegaConf.to_container(cfg.controller, resolve=True)
-        params.pop("_target_")
-        cls.check_config(params, robot_for_controller(cfg), cfg.physics.timestep * cfg.physics.control_substeps)
+        cls.check_config(params, robot_for_controller(cfg), control_dt)
     sequences = build_library(OmegaConf.to_object(cfg.tss)).sequences
     check_library_channels(sequences, tuple(channels), target.rsplit(".", 1)[-1])
 

@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from cart.config.schema import OnnxPolicyConfig, RobotConfig
+from cart.config.schema import LEGS, OnnxPolicyConfig, RobotConfig
 from cart.errors import ConfigError
 from cart.sim.control.base import BaseCommand
 from cart.sim.control.policy_observation import PolicyInputs, build_observation, observation_width
@@ -39,7 +39,7 @@ def policy_config(params: dict[str, Any] | DictConfig) -> OnnxPolicyConfig:
 def policy_to_layout(joint_names: list[str], robot: RobotConfig) -> np.ndarray:
     """For each policy joint, its index in CART's layout order (FL, FR, HL, HR x abad, hip, knee)."""
     names = robot_names(robot)
-    layout_names = [j for leg in ("FL", "FR", "HL", "HR") for j in names.legs[leg][0]]
+    layout_names = [j for leg in LEGS for j in names.legs[leg][0]]
     missing = [n for n in joint_names if n not in layout_names]
     if missing:
         raise ConfigError(f"controller.joint_names: robot {robot.name} has no joint {missing[0]!r} "
@@ -82,7 +82,6 @@ class PolicySession:
                                              providers=["CPUExecutionProvider"])
         self._input = inputs[0].name
         self._output = outputs[0].name
-        self.width = width
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         return self._session.run([self._output], {self._input: obs})[0].astype(np.float64)

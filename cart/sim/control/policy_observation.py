@@ -17,6 +17,7 @@ import numpy as np
 
 from cart.config.schema import PolicyObservationTerm
 from cart.errors import ConfigError
+from cart.sim.measurements import trunk_motion_batch
 from cart.sim.robot import RobotLayout
 
 
@@ -34,9 +35,9 @@ class PolicyInputs:
     @classmethod
     def gather(cls, datas: Sequence[mujoco.MjData], layout: RobotLayout, policy_to_layout: np.ndarray,
                default_pose: np.ndarray, commands: np.ndarray, last_action: np.ndarray) -> PolicyInputs:
-        f, b = layout.free_dof, layout.trunk_body
+        f = layout.free_dof
         qpos, qvel = layout.joint_qpos[policy_to_layout], layout.joint_dof[policy_to_layout]
-        rot = np.stack([d.xmat[b] for d in datas]).reshape(-1, 3, 3)
+        rot, _ = trunk_motion_batch(datas, layout)
         return cls(
             ang_vel=np.stack([d.qvel[f + 3:f + 6] for d in datas]),  # a free joint's rotational dofs are body-frame
             gravity=-rot[:, 2, :],  # R^T (0, 0, -1)
