@@ -30,10 +30,10 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import generate
-from cart.eval.policies import observation_batch
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
 from cart.modules.model_io import load_model, save_model
+from cart.modules.observation_batch import observation_batch
 
 ROUND_FILE = "round.json"
 _STREAM_BASE = 1_000  # course stream of round r: _STREAM_BASE + r (the base dataset is stream 0)

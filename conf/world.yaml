@@ -11,3 +11,4 @@ defaults:
 
 difficulty: 0.3  # terrain difficulty in [0, 1]
 seed: 0
+record: none  # also record each trial: mcap (ROS 2 topics) or rerun (.rrd), in <run dir>/recordings/

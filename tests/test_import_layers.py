@@ -16,17 +16,18 @@ PACKAGE = Path(__file__).resolve().parents[1] / "cart"
 # bottom to top; a module may import its own layer and those below it
 LAYERS = (
     ("base", ("cart", "cart.errors", "cart.config", "cart.parallel", "cart.cli")),
+    ("logs", ("cart.logs",)),
     ("tss", ("cart.tss",)),
     ("sim", ("cart.sim",)),
     ("data", ("cart.data",)),
     ("modules", ("cart.modules",)),
     ("eval", ("cart.eval",)),
     ("pipelines", ("cart.aggregation", "cart.experiments")),
-    ("entry", ("cart.train", "cart.evaluate", "cart.generate", "cart.sim.walk")),
+    ("entry", ("cart.train", "cart.evaluate", "cart.generate", "cart.sim.walk", "cart.replay")),
 )
 ENTRY_POINTS = dict(LAYERS)["entry"]
 # the model knows nothing of MuJoCo: modules sees only the library and the base helpers
-ALLOWED_BELOW = {"modules": ("base", "tss")}
+ALLOWED_BELOW = {"modules": ("base", "tss"), "logs": ("base",)}
 
 
 def module_name(path: Path, package: Path = PACKAGE) -> str:
@@ -114,3 +115,32 @@ def test_the_checker_catches_an_upward_import(tmp_path):
     found = imports_of(bad, tmp_path / "cart")
     assert found == {"cart.eval.runner"}
     assert RANK[layer_of("cart.eval.runner")] > RANK[layer_of("cart.sim.bad")]
+
+
+def _closure(start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        if m in seen or m not in GRAPH:
+            continue
+        seen.add(m)
+        todo += GRAPH[m]
+    return seen
+
+
+def _module_file(module: str) -> Path:
+    path = PACKAGE.parent / module.replace(".", "/")
+    return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+
+
+@pytest.mark.parametrize("runtime", ["cart.eval.replay", "cart.logs.log_observations"])
+def test_the_replay_runtime_needs_no_simulator(runtime):
+    """CART over a recorded log: nothing it imports, directly or not, reaches cart.sim or MuJoCo."""
+    reached = _closure(runtime)
+    assert "cart.modules.cart_module" in reached or runtime.startswith("cart.logs")
+    assert not [m for m in reached if m.startswith("cart.sim") or m.startswith("cart.data")]
+    for m in reached:
+        for node in ast.walk(ast.parse(_module_file(m).read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            assert not [n for n in names if n.split(".")[0] in ("mujoco", "dm_control")], f"{m} imports {names}"

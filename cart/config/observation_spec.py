@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 PROPRIO_FIELDS = {  # name -> width; the order of one S_p row (cart.sim.observations.proprio_row)
     "joint_pos": 12, "joint_vel": 12, "joint_torque": 12, "base_angvel": 3, "projected_gravity": 3,
     "base_linvel": 3, "foot_contact": 4, "foot_slip": 4, "command": 4,
@@ -26,3 +28,11 @@ def input_width(encoder: str, *, _root_) -> int:
     if encoder not in widths:
         raise ValueError(f"cart.input_width: unknown encoder {encoder!r}; allowed: {', '.join(widths)}")
     return widths[encoder]
+
+
+def scan_grid(rows: int, cols: int, length: float, width: float, behind: float) -> np.ndarray:
+    """Scan points (rows*cols, 2) in the yaw frame: rows along +x from -behind, cols across."""
+    xs = np.linspace(-behind, length - behind, rows)
+    ys = np.linspace(-width / 2, width / 2, cols)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)

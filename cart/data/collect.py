@@ -73,6 +73,8 @@ class Episode:
         cost: CostConfig = OmegaConf.to_object(cfg.cost)
         self.brancher = Brancher(m, d, self.task.layout, self.task.controller, world.course, self.task.cfg,
                                  world.robot.h0, cost, self.substeps, self.ticks)
+        self.on_tick: Callable[[], None] | None = None  # e.g. a trial recorder, after every tick
+        self._observed: tuple[float, dict] | None = None
 
     @property
     def done(self) -> bool:
@@ -90,12 +92,14 @@ class Episode:
         self.task.before_step(self.physics, (alpha, dh), None)
         mujoco.mj_step(self.model, self.data, self.substeps)
         self.task.after_step(self.physics, None)
+        if self.on_tick is not None:
+            self.on_tick()
 
     def observe(self) -> dict:
-        rgb, depth = self.task.camera(self.physics).render(self.data)
-        visual, physical = self.task.surfaces(self.physics)
-        return {"rgb": rgb, "depth": depth.astype(np.float16), "height_scan": self.task.height_scan(self.physics),
-                "proprio": self.task.proprio_window(), "visual": visual, "physical": physical}
+        """The decision's observation, rendered once per state (a policy and a recorder share it)."""
+        if self._observed is None or self._observed[0] != self.data.time:
+            self._observed = (self.data.time, self.task.observation(self.physics))
+        return dict(self._observed[1])  # a copy: data collection adds its labels to it
 
 
 # The robust labels' noise levels (the robust oracle's defaults: cart.sim.state_noise).

@@ -7,6 +7,8 @@ compare on the objective they were trained for.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
@@ -16,18 +18,26 @@ from cart.data.cost import CostAccumulator
 from cart.eval.policies import Policy
 from cart.sim import measurements as meas
 from cart.sim.metrics import episode_metrics
+from cart.sim.trial_recording import TrialRecorder
 from cart.tss import SequenceLibrary
 
 
 def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: EpisodeSeeds,
               max_decisions: int, blind_schedule: list[bool] | None = None, warmup: int = 1,
-              distance_horizon: float = 10.0) -> dict:
+              distance_horizon: float = 10.0, record_to: Path | None = None) -> dict:
     """Metrics of one trial; ``blind_schedule[i]`` masks exteroception at decision i.
 
     ``warmup`` nominal decisions come first for every method (as in data collection: they
     fill the proprioceptive window); decision 0 of the schedule and profiles follows them.
+    ``record_to`` (``.mcap`` or ``.rrd``): the trial is also recorded there
+    (``cart.sim.trial_recording``); the row then names the file under ``recording``.
     """
     ep = Episode(cfg, library, seeds)
+    recorder = None
+    if record_to is not None:
+        visual_rgb = {k: tuple(v.rgb) for k, v in OmegaConf.to_object(cfg.surfaces).visual.items()}
+        recorder = TrialRecorder(record_to, ep.task, ep.physics, library.sequences[:, 0], visual_rgb)
+        ep.on_tick = recorder.tick
     for _ in range(warmup):
         ep.act(1.0, 0.0)
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
@@ -37,7 +47,10 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
         if ep.done:
             break
         blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
-        alpha, dh, _ = policy.choose(ep, seeds.behaviour, blind)
+        alpha, dh, k = policy.choose(ep, seeds.behaviour, blind)
+        if recorder is not None:
+            recorder.decision(ep.observe(), policy.name, k, alpha, dh, blind,
+                              getattr(policy, "last_scores", None), getattr(policy, "last_context", None))
         acc = CostAccumulator(cost_cfg, lay, 1)
         for _ in range(ep.ticks):
             ep.act_tick(alpha, dh)
@@ -45,15 +58,20 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
             acc.add_tick([ep.data], rot, vel, ep.task.v_ref[None], np.array([alpha]), np.ones(1, dtype=bool))
             if ep.done:
                 break
-        j, _ = acc.result(ep.ticks, np.array([ep.task.fell]))
+        j, terms = acc.result(ep.ticks, np.array([ep.task.fell]))
         costs.append(float(j[0]))
+        if recorder is not None:
+            recorder.cost(float(j[0]), terms[0], bool(ep.task.fell))
         blinds.append(blind)
         alphas.append(alpha)
         dhs.append(dh)
     ep.task.close()
+    recording = None if recorder is None else str(recorder.close())
     metrics = episode_metrics(ep.task.log.as_arrays(), ep.task.control_timestep, ep.task.success, ep.task.fell,
                               distance_horizon)
     metrics.update(method=policy.name, cost=float(np.mean(costs)) if costs else float("nan"),
                    decisions=len(costs), alpha_profile=alphas, dh_profile=dhs, blind_profile=blinds,
                    difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
+    if recording is not None:
+        metrics["recording"] = recording
     return metrics

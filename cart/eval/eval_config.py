@@ -13,6 +13,7 @@ from cart.data.collect import EpisodeSeeds
 from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.eval.policies import MODEL_BASED, MODEL_FREE
+from cart.logs import check_record
 from cart.sim.setup import check_controller_accepts
 from cart.sim.state_noise import StateNoise
 
@@ -25,6 +26,11 @@ class TrialKey:
     difficulty: float
     method: str
     trial: int
+
+    @property
+    def name(self) -> str:
+        """A file name for the trial, e.g. ``rough-d0.70-cart-003``."""
+        return f"{self.terrain}-d{self.difficulty:.2f}-{self.method}-{self.trial:03d}"
 
 
 def scenarios(cfg: DictConfig) -> list[tuple[str, float]]:
@@ -72,6 +78,7 @@ def trial_seeds(cfg: DictConfig, trial: int) -> EpisodeSeeds:
 
 
 def validate_eval(cfg: DictConfig) -> None:
+    check_record(str(cfg.record))
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     if cfg.eval.trials <= 0:
         raise ConfigError(f"eval.trials={cfg.eval.trials}: must be >= 1")

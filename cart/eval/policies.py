@@ -20,6 +20,7 @@ import torch
 from cart.data.rollout import Brancher
 from cart.errors import ConfigError
 from cart.modules.cart_module import CARTModule
+from cart.modules.observation_batch import observation_batch
 from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary
 
@@ -37,7 +38,12 @@ class Situation(Protocol):
 
 
 class Policy(Protocol):
+    """``last_scores`` / ``last_context``: what the last decision was made from, where the
+    policy has it (per-candidate scores, higher is better; the context S_hat), for recording."""
+
     name: str
+    last_scores: np.ndarray | None
+    last_context: np.ndarray | None
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         """(alpha, dh, library index or -1) for the next decision."""
@@ -45,6 +51,8 @@ class Policy(Protocol):
 
 
 class FixedCommand:
+    last_scores = last_context = None
+
     def __init__(self, name: str, alpha: float, dh: float) -> None:
         self.name, self.alpha, self.dh = name, alpha, dh
 
@@ -54,6 +62,7 @@ class FixedCommand:
 
 class RandomSequence:
     name = "random"
+    last_scores = last_context = None
 
     def __init__(self, library: SequenceLibrary) -> None:
         self.library = library
@@ -65,13 +74,18 @@ class RandomSequence:
 
 
 class Oracle:
+    """Its scores are minus each candidate's labelled cost."""
+
     name = "oracle"
+    last_scores = last_context = None
 
     def __init__(self, library: SequenceLibrary) -> None:
         self.library = library
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
-        k = int(np.argmin(episode.brancher.label(self.library).costs))
+        costs = episode.brancher.label(self.library).costs
+        self.last_scores = -costs
+        k = int(np.argmin(costs))
         alpha, dh = self.library.sequences[k, 0]
         return float(alpha), float(dh), k
 
@@ -82,22 +96,17 @@ class RobustOracle:
     that knows its state only as well as its sensors do."""
 
     name = "robust_oracle"
+    last_scores = last_context = None
 
     def __init__(self, library: SequenceLibrary, noise: StateNoise, copies: int) -> None:
         self.library, self.noise, self.copies = library, noise, copies
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
-        k = int(np.argmin(episode.brancher.label(self.library, self.noise, self.copies, rng).costs))
+        costs = episode.brancher.label(self.library, self.noise, self.copies, rng).costs
+        self.last_scores = -costs
+        k = int(np.argmin(costs))
         alpha, dh = self.library.sequences[k, 0]
         return float(alpha), float(dh), k
-
-
-def observation_batch(obs: dict) -> dict[str, torch.Tensor]:
-    """An episode's live observation (S_v, S_m, S_p) as a batch of one, as the DataModule yields them."""
-    rgb = torch.from_numpy(obs["rgb"].astype(np.float32) / 255.0)
-    depth = torch.from_numpy(obs["depth"].astype(np.float32))[None]
-    return {"rgbd": torch.cat([rgb, depth])[None], "height_scan": torch.from_numpy(obs["height_scan"])[None],
-            "proprio": torch.from_numpy(obs["proprio"])[None]}
 
 
 class Decision(NamedTuple):
@@ -120,13 +129,18 @@ class CartPolicy:
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
+        self.last_scores: np.ndarray | None = None
+        self.last_context: np.ndarray | None = None
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         obs = episode.observe()
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            k = int(self.model.decide(context, self.margin)[0])
+            chosen, outputs = self.model.choose(context, self.margin)
+            k = int(chosen[0])
+            self.last_scores = outputs["score"][0].cpu().numpy()
+            self.last_context = context[0].cpu().numpy()
             if self.on_decision is not None:
                 other = self.model.context(batch, mask_exteroception=not blind)
                 normal, masked = (other, context) if blind else (context, other)

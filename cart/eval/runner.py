@@ -28,11 +28,13 @@ from cart.eval.eval_config import (
 from cart.eval.policies import MODEL_BASED, make_policy
 from cart.eval.trial_store import TRIALS_FILE, check_directory, fingerprint, load_done, model_digests
 from cart.parallel import spawn_imap
+from cart.sim.trial_recording import recording_path
 from cart.tss import build_library
 
 
-def run_one(cfg: DictConfig, key: TrialKey, model=None) -> dict:
-    """One trial of ``key`` (``model``: a live CARTModule, else the method's checkpoint)."""
+def run_one(cfg: DictConfig, key: TrialKey, model=None, out_dir: Path | None = None) -> dict:
+    """One trial of ``key`` (``model``: a live CARTModule, else the method's checkpoint); with
+    ``record`` set and ``out_dir`` given, recorded to ``out_dir/recordings/``."""
     scn = scenario_config(cfg, key.terrain, key.difficulty)
     library = build_library(OmegaConf.to_object(scn.tss))
     if model is None and key.method in MODEL_BASED:
@@ -42,7 +44,8 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None) -> dict:
                          margin=margin)
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
-                    distance_horizon=float(cfg.eval.distance_horizon))
+                    distance_horizon=float(cfg.eval.distance_horizon),
+                    record_to=None if out_dir is None else recording_path(str(cfg.record), out_dir, key.name))
     row.update(terrain=key.terrain, trial=key.trial)
     return row
 
@@ -53,9 +56,9 @@ def _worker_init() -> None:
     torch.set_num_threads(1)  # one process per core already
 
 
-def _run_task(args: tuple[DictConfig, TrialKey]) -> tuple[TrialKey, dict]:
-    cfg, key = args
-    return key, run_one(cfg, key)
+def _run_task(args: tuple[DictConfig, TrialKey, Path]) -> tuple[TrialKey, dict]:
+    cfg, key, out_dir = args
+    return key, run_one(cfg, key, out_dir=out_dir)
 
 
 def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[dict]:
@@ -76,7 +79,7 @@ def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[di
             sink.flush()
             bar.update()
 
-        for key, row in spawn_imap(_run_task, [(cfg, k) for k in todo], int(cfg.eval.workers), ordered=False,
+        for key, row in spawn_imap(_run_task, [(cfg, k, out_dir) for k in todo], int(cfg.eval.workers), ordered=False,
                                    initializer=_worker_init):
             keep(key, row)
     return [done[k] for k in keys]

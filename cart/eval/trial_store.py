@@ -46,6 +46,7 @@ def fingerprint(cfg: DictConfig) -> str:
     if "data" in spec:
         spec["data"] = {k: spec["data"][k] for k in _TRIAL_DATA_KEYS if k in spec["data"]}
     spec.pop("ckpt", None)
+    spec.pop("record", None)  # recording reads, never changes, a trial
     spec["trial_format"] = TRIAL_FORMAT
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 

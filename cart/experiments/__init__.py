@@ -50,12 +50,14 @@ def run_study(study: Study) -> None:
     from cart.config.run_record import record_run
     from cart.config.validate import validate_labelling
     from cart.errors import report_errors
+    from cart.logs import check_record
 
     @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name=f"studies/{study.name}")
     @report_errors
     def main(cfg: DictConfig) -> None:
         out = Path(HydraConfig.get().runtime.output_dir)
         validate_labelling(cfg)
+        check_record(str(cfg.record))
         study.validate(cfg, out)  # everything checked before the run directory gets its first file
         record_run(cfg, out)
         print(json.dumps(execute(study, cfg, out)))

@@ -33,14 +33,15 @@ def blind_schedule(normal: int, blind: int, n: int) -> list[bool]:
     return [(i % (normal + blind)) >= normal for i in range(n)]
 
 
-def _sequence(args: tuple[DictConfig, int]) -> dict:
+def _sequence(args: tuple[DictConfig, int, Path]) -> dict:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
     from cart.eval.policies import CartPolicy, FixedCommand
+    from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
-    cfg, i = args
+    cfg, i, out = args
     s = cfg.study
     library = build_library(OmegaConf.to_object(cfg.tss))
     schedule = blind_schedule(int(s.normal_decisions), int(s.blind_decisions), int(s.max_decisions))
@@ -51,7 +52,8 @@ def _sequence(args: tuple[DictConfig, int]) -> dict:
                            ("baseline+cart", CartPolicy(load_checkpoint(cfg.ckpt), "baseline+cart",
                                                         on_decision=decisions.append))):
         row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), int(s.max_decisions),
-                        blind_schedule=schedule, warmup=int(cfg.data.warmup_decisions))
+                        blind_schedule=schedule, warmup=int(cfg.data.warmup_decisions),
+                        record_to=recording_path(str(cfg.record), out, f"sequence{i}-{method.replace('+', '_')}"))
         row.update(slip_rate=row["slip"] / row["time"], speed=row["distance"] / row["time"])
         runs[method] = row
     # The baseline's exteroceptive features: its height scan (zeroed when masked) and proprio.
@@ -124,7 +126,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     """Per sequence both runs and the contexts at every decision; the embeddings of CART's
     S_hat and of the baseline's features, normal against blind, with their centroid shifts."""
     s = cfg.study
-    results = parallel_map(_sequence, [(cfg, i) for i in range(int(s.sequences))], int(s.workers),
+    results = parallel_map(_sequence, [(cfg, i, out) for i in range(int(s.sequences))], int(s.workers),
                            "blind-phase runs", progress)
     names, labels = np.unique(np.concatenate([r["physical"] for r in results]), return_inverse=True)
     views, shifts = {}, {}

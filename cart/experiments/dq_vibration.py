@@ -22,14 +22,14 @@ from cart.experiments.common import markdown_table, parallel_map, pearson, requi
 AXES = ("roll", "pitch", "yaw")
 
 
-def _walk(args: tuple[DictConfig, float, float, int]) -> dict:
+def _walk(args: tuple[DictConfig, float, float, int, Path]) -> dict:
     from cart.sim.fixed_walk import walk
 
-    cfg, speed, dq, seed = args
+    cfg, speed, dq, seed, out = args
     run_cfg = cfg.copy()
     with open_dict(run_cfg):
         run_cfg.update(duration=float(cfg.study.duration), speed=speed, alpha=1.0, dh=0.0, video=False, seed=seed)
-    m = walk(run_cfg, foot_offset_y=dq)
+    m = walk(run_cfg, out, foot_offset_y=dq, name=f"v{speed:g}-dq{1000 * dq:g}mm-seed{seed}")
     keep = ["fell", "distance", "slip", "angular_rate_var", *(f"{a}_var" for a in AXES),
             *(f"{a}_rate_var" for a in AXES)]
     return {"speed": speed, "dq": dq, "seed": seed, **{k: m[k] for k in keep}}
@@ -62,7 +62,7 @@ def validate(cfg: DictConfig, out: Path) -> None:
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> list[dict]:
     """One row per (speed, dq, seed) walk."""
     s = cfg.study
-    jobs = [(cfg, float(v), float(dq), int(cfg.seed) + k) for v in s.speeds for dq in s.offsets
+    jobs = [(cfg, float(v), float(dq), int(cfg.seed) + k, out) for v in s.speeds for dq in s.offsets
             for k in range(s.seeds)]
     return parallel_map(_walk, jobs, int(s.workers), "dq x speed walks", progress)
 

@@ -31,16 +31,17 @@ def tile_type(visual: str, physical: str) -> str:
     return physical if visual == physical and physical in CLASSES else "other"
 
 
-def _drive(args: tuple[DictConfig, str, int, int]) -> list[dict]:
+def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
     """Decisions of one CART run on ``course`` ('snow', 'grass' or the full 'paradox' course)."""
     from cart.config.schema import SurfacePair
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
     from cart.eval.policies import CartPolicy
+    from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
-    cfg, course, seed, decisions = args
+    cfg, course, seed, decisions, out = args
     run_cfg = cfg.copy()
     if course in CLASSES:
         run_cfg.terrain.surfaces = [SurfacePair(course, course)]
@@ -48,7 +49,8 @@ def _drive(args: tuple[DictConfig, str, int, int]) -> list[dict]:
     seen: list = []
     policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append)
     row = run_trial(run_cfg, library, policy, course_seeds(seed, cfg.difficulty),
-                    decisions, warmup=int(cfg.data.warmup_decisions))
+                    decisions, warmup=int(cfg.data.warmup_decisions),
+                    record_to=recording_path(str(cfg.record), out, f"{course}-seed{seed}"))
     dt = float(cfg.tss.decision_dt)
     return [{"course": course, "seed": seed, "decision": i, "t": i * dt, "visual": str(d.observation["visual"]),
              "physical": str(d.observation["physical"]), "alpha": row["alpha_profile"][i],
@@ -117,8 +119,8 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     s = cfg.study
     vis_dim = load_checkpoint(cfg.ckpt, cfg).fusion.out_dim
     base = int(s.seed_offset)
-    jobs = [(cfg, c, base + k, int(s.calibration_decisions)) for c in CLASSES for k in range(s.calibration_runs)]
-    jobs += [(cfg, "paradox", base + 1000 + k, int(s.traversal_decisions)) for k in range(s.traversals)]
+    jobs = [(cfg, c, base + k, int(s.calibration_decisions), out) for c in CLASSES for k in range(s.calibration_runs)]
+    jobs += [(cfg, "paradox", base + 1000 + k, int(s.traversal_decisions), out) for k in range(s.traversals)]
     runs = parallel_map(_drive, jobs, int(s.workers), "snow/grass runs", progress)
     calib = [r for run in runs[:-int(s.traversals)] for r in run if r["physical"] == r["course"]]
     centroids = {}

@@ -97,8 +97,13 @@ class CARTModule(L.LightningModule):
 
     def decide(self, context: torch.Tensor, margin: float | None = None) -> torch.Tensor:
         """Chosen library index per sample [B] (cart.modules.selection; margin: the model's own)."""
-        return select(self.predict(context), self.nominal_index, self.margin if margin is None else margin,
-                      self.fall_cost)
+        return self.choose(context, margin)[0]
+
+    def choose(self, context: torch.Tensor, margin: float | None = None
+               ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """:meth:`decide` and the per-candidate outputs it decided from (:meth:`predict`)."""
+        out = self.predict(context)
+        return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost), out
 
     # -- training ---------------------------------------------------------------------
     def _loss(self, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor]) -> torch.Tensor:

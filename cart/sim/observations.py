@@ -11,7 +11,7 @@ import math
 import mujoco
 import numpy as np
 
-from cart.config.observation_spec import PROPRIO_DIM, PROPRIO_FIELDS  # noqa: F401  (the layout proprio_row writes)
+from cart.config.observation_spec import PROPRIO_DIM, PROPRIO_FIELDS, scan_grid  # noqa: F401  (the layout proprio_row writes)
 from cart.sim import measurements as meas
 from cart.sim.control.base import BaseCommand
 from cart.sim.robot import RobotLayout
@@ -50,14 +50,6 @@ def high_level_command(data: mujoco.MjData, layout: RobotLayout, speed: float, h
     """CART's command for (alpha, dh): v_cmd = alpha * v_ref, h_cmd = h0 + dh (and v_ref's xy)."""
     vx, vy, wz = reference_velocity(data, layout, speed, heading_gain, lateral_gain)
     return BaseCommand(alpha * vx, alpha * vy, wz, h0 + dh), (vx, vy)
-
-
-def scan_grid(rows: int, cols: int, length: float, width: float, behind: float) -> np.ndarray:
-    """Scan points (rows*cols, 2) in the yaw frame: rows along +x from -behind, cols across."""
-    xs = np.linspace(-behind, length - behind, rows)
-    ys = np.linspace(-width / 2, width / 2, cols)
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    return np.stack([gx.ravel(), gy.ravel()], axis=1)
 
 
 def height_scan(data: mujoco.MjData, layout: RobotLayout, course: TerrainCourse, grid: np.ndarray) -> np.ndarray:

@@ -162,6 +162,24 @@ class TraversalTask(composer.Task):
         """S_p: the last ``proprio_window`` control ticks of proprioception."""
         return self._window.copy()
 
+    def observation(self, physics) -> dict:
+        """What CART sees at a decision: RGB (3, H, W) uint8, depth (H, W) float16 metres,
+        S_m, S_p, and the (visual, physical) class underfoot."""
+        rgb, depth = self.camera(physics).render(physics.data.ptr)
+        visual, physical = self.surfaces(physics)
+        return {"rgb": rgb, "depth": depth.astype(np.float16), "height_scan": self.height_scan(physics),
+                "proprio": self.proprio_window(), "visual": visual, "physical": physical}
+
+    @property
+    def alpha_dh(self) -> tuple[float, float]:
+        """The high-level command (alpha, dh) of the last tick."""
+        return self._alpha_dh
+
+    @property
+    def scan_grid(self) -> np.ndarray:
+        """The height scan's points (N, 2) in the yaw frame."""
+        return self._scan_grid
+
     def surfaces(self, physics) -> tuple[str, str]:
         """(visual class, physical class) under the robot."""
         q = self.layout.free_qpos

@@ -27,7 +27,8 @@ def main(cfg: DictConfig) -> None:
     record_run(cfg, out_dir)
     metrics = walk(cfg, out_dir)
     keys = ("fell", "success", "time", "distance", "roll_var", "pitch_var", "yaw_var", "roll_rate_var",
-            "pitch_rate_var", "yaw_rate_var", "angular_rate_var", "slip", "tracking_error", "effort", "video")
+            "pitch_rate_var", "yaw_rate_var", "angular_rate_var", "slip", "tracking_error", "effort", "video",
+            "recording")
     print(json.dumps({k: metrics[k] for k in keys if k in metrics}))
 
 
