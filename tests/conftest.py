@@ -3,6 +3,9 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import mujoco
@@ -51,3 +54,26 @@ class Sim:
 @pytest.fixture
 def sim_factory():
     return Sim
+
+
+SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]
+
+
+def last_json(result: subprocess.CompletedProcess) -> dict:
+    assert result.returncode == 0, result.stderr[-3000:]
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="session")
+def trained_checkpoint(tmp_path_factory) -> Path:
+    """A CART model trained (3 epochs on 12 labelled ANYmal snow/grass samples, small images):
+    the studies and the replay drive a model whose weights came from rollout costs, not an
+    initialisation."""
+    tmp = tmp_path_factory.mktemp("trained")
+    result = subprocess.run([sys.executable, "train.py", "robot=anymal", "terrain=snow_grass", *SMALL[:3],
+                             "data.num_samples=12", "data.shard_size=6", "data.max_decisions=6", "data.workers=1",
+                             "data.batch_size=4", "trainer.max_epochs=3", "final_eval=false",
+                             "callbacks.closed_loop=null", "logger=csv", f"data.root={tmp / 'data'}",
+                             f"hydra.run.dir={tmp / 'run'}"], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    last_json(result)
+    return tmp / "run" / "model.pt"

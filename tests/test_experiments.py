@@ -9,13 +9,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, compose
+from conftest import ROOT, SMALL, compose, last_json
 
 from cart.errors import ConfigError
 from cart.experiments.common import pearson
 from cart.experiments.sweep_summary import collect
 
-SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]
 
 
 def study(name: str, tmp_path, *overrides: str) -> subprocess.CompletedProcess:
@@ -24,28 +23,9 @@ def study(name: str, tmp_path, *overrides: str) -> subprocess.CompletedProcess:
                           cwd=ROOT, capture_output=True, text=True, timeout=900)
 
 
-def last_json(result: subprocess.CompletedProcess) -> dict:
-    assert result.returncode == 0, result.stderr[-3000:]
-    return json.loads(result.stdout.strip().splitlines()[-1])
-
-
 def rows(path) -> list[dict]:
     with open(path) as f:
         return list(csv.DictReader(f))
-
-
-@pytest.fixture(scope="module")
-def trained_checkpoint(tmp_path_factory) -> Path:
-    """A CART model trained (3 epochs on 12 labelled ANYmal samples) for the studies' world:
-    the studies drive a model whose weights came from rollout costs, not an initialisation."""
-    tmp = tmp_path_factory.mktemp("trained")
-    result = subprocess.run([sys.executable, "train.py", "robot=anymal", "terrain=snow_grass", *SMALL[:3],
-                             "data.num_samples=12", "data.shard_size=6", "data.max_decisions=6", "data.workers=1",
-                             "data.batch_size=4", "trainer.max_epochs=3", "final_eval=false",
-                             "callbacks.closed_loop=null", "logger=csv", f"data.root={tmp / 'data'}",
-                             f"hydra.run.dir={tmp / 'run'}"], cwd=ROOT, capture_output=True, text=True, timeout=900)
-    last_json(result)
-    return tmp / "run" / "model.pt"
 
 
 def test_dq_vibration_writes_runs_plot_and_correlation(tmp_path):
