@@ -94,7 +94,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         times = trial_times(cfg, cart_policy, args.trials, args.decisions, Path(tmp))
         nominal = trial_times(cfg, FixedCommand("nominal", 1.0, 0.0), args.trials, args.decisions, Path(tmp))
-        sizes = {k: sum(p.stat().st_size for p in Path(tmp).glob(f"cart-{k}*")) / args.trials for k in ("mcap", "rerun")}
+        sizes = {k: sum(p.stat().st_size for p in Path(tmp).glob(f"cart-{k}*")) / args.trials
+                 for k in ("mcap", "rerun")}
     frames = frame_times(walk_cfg, args.frames)
     median = {k: float(np.median(v)) for k, v in times.items()}
     median_nominal = {k: float(np.median(v)) for k, v in nominal.items()}

@@ -16,7 +16,6 @@ from cart.experiments.common import pearson
 from cart.experiments.sweep_summary import collect
 
 
-
 def study(name: str, tmp_path, *overrides: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", f"cart.experiments.{name}", *SMALL,
                            f"hydra.run.dir={tmp_path / 'out'}", *overrides],
