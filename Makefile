@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: train walk data test test-all lint bench clean
+.PHONY: train walk data test test-all lint bench rerun-screenshot clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -38,6 +38,19 @@ lint: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) benchmarks/sim_throughput.py
 	$(PY) benchmarks/labelling_throughput.py
+
+# README's Rerun screenshot: the oracle's boxes trial recorded (record=rerun), then the Rerun
+# viewer on a virtual screen with software Vulkan (Debian: apt-get install xvfb mesa-vulkan-drivers).
+SHOT_RUN := outputs/rerun_screenshot
+rerun-screenshot: $(VENV)/.installed
+	rm -rf $(SHOT_RUN)
+	$(PY) -m cart.evaluate terrain=boxes difficulty=0.4 "eval.methods=[oracle]" eval.trials=1 \
+		eval.max_decisions=12 eval.workers=1 record=rerun hydra.run.dir=$(SHOT_RUN)
+	$(VENV)/bin/rerun analytics disable
+	mkdir -p docs
+	# a screen larger than the window keeps the virtual pointer (at its centre) off the viewer
+	xvfb-run -a -s "-screen 0 4000x3000x24" $(VENV)/bin/rerun --renderer vulkan --window-size 1280x720 \
+		--screenshot-to docs/rerun_boxes.png $(SHOT_RUN)/recordings/boxes-d0.40-oracle-000.rrd
 
 clean:
 	rm -rf $(VENV) outputs multirun

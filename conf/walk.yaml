@@ -9,8 +9,6 @@ duration: 20.0  # seconds of walking (the episode also ends at the goal or on a 
 speed: 0.6  # reference speed v_ref (m/s)
 alpha: 1.0  # velocity scale: v_cmd = alpha * v_ref
 dh: 0.0  # body-height offset: h_cmd = h0 + dh
-video: false  # write walk.mp4 from a chase camera into the run directory
-video_distance: 2.5  # chase camera distance (m)
 
 hydra:
   output_subdir: null  # .hydra/ is written by the command once its config validates (cart.config.run_record)

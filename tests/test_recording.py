@@ -110,7 +110,7 @@ def test_the_rerun_recording_holds_its_entities(recorded):
     for chunk in RrdReader(row["recording"]).store().stream().to_chunks():
         rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
     ticks = (WARMUP + row["decisions"]) * TICKS
-    for entity in ("/decision/scores", "/decision/chosen", "/world/robot/camera/rgb", "/world/robot/camera/depth",
+    for entity in ("/decision/scores", "/decision/chosen", "/world/robot/camera/rgb", "/camera/depth",
                    "/world/scan", "/decision/log", "/plots/decision_cost/cost"):
         assert rows[entity] == row["decisions"], entity
     for entity in ("/world/robot", "/world/robot/feet", "/plots/angular_rate/roll", "/plots/foot_slip"):
@@ -230,11 +230,14 @@ def test_quaternions_round_trip():
 def test_evaluate_and_walk_record_one_file_per_trial(tmp_path):
     evaluated = last_json(subprocess.run(
         [sys.executable, "-m", "cart.evaluate", *SMALL[:3], "eval.workers=1", "terrain=flat", "eval.methods=[nominal]",
-         "eval.trials=2", "eval.max_decisions=2", "record=mcap", f"hydra.run.dir={tmp_path / 'eval'}"],
+         "eval.trials=2", "eval.max_decisions=2", "record=mcap", "video=true", f"hydra.run.dir={tmp_path / 'eval'}"],
         cwd=ROOT, capture_output=True, text=True, timeout=600))
     assert evaluated
     files = sorted(p.name for p in (tmp_path / "eval" / "recordings").iterdir())
     assert files == ["flat-d0.30-nominal-000.mcap", "flat-d0.30-nominal-001.mcap"]
+    videos = sorted((tmp_path / "eval" / "videos").iterdir())
+    assert [p.name for p in videos] == ["flat-d0.30-nominal-000.mp4", "flat-d0.30-nominal-001.mp4"]
+    assert all(p.stat().st_size > 0 for p in videos)
     walked = last_json(subprocess.run(
         [sys.executable, "-m", "cart.sim.walk", "terrain=boxes", "duration=1.0", "record=rerun", "video=true",
          f"hydra.run.dir={tmp_path / 'walk'}"], cwd=ROOT, capture_output=True, text=True, timeout=600))

@@ -19,25 +19,39 @@ from cart.eval.policies import Policy
 from cart.sim import measurements as meas
 from cart.sim.metrics import episode_metrics
 from cart.sim.trial_recording import TrialRecorder
+from cart.sim.video import FollowVideo
 from cart.tss import SequenceLibrary
 
 
 def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: EpisodeSeeds,
               max_decisions: int, blind_schedule: list[bool] | None = None, warmup: int = 1,
-              distance_horizon: float = 10.0, record_to: Path | None = None) -> dict:
+              distance_horizon: float = 10.0, record_to: Path | None = None,
+              video_to: Path | None = None) -> dict:
     """Metrics of one trial; ``blind_schedule[i]`` masks exteroception at decision i.
 
     ``warmup`` nominal decisions come first for every method (as in data collection: they
     fill the proprioceptive window); decision 0 of the schedule and profiles follows them.
     ``record_to`` (``.mcap`` or ``.rrd``): the trial is also recorded there
     (``cart.sim.trial_recording``); the row then names the file under ``recording``.
+    ``video_to`` (``.mp4``): filmed from a chase camera, captioned with each decision
+    (``cart.sim.video``); the row names it under ``video``.
     """
     ep = Episode(cfg, library, seeds)
     recorder = None
     if record_to is not None:
         visual_rgb = {k: tuple(v.rgb) for k, v in OmegaConf.to_object(cfg.surfaces).visual.items()}
         recorder = TrialRecorder(record_to, ep.task, ep.physics, library.sequences[:, 0], visual_rgb)
-        ep.on_tick = recorder.tick
+    video = None if video_to is None else FollowVideo(ep.model, ep.task.layout, course=ep.world.course,
+                                                      distance=float(cfg.video_distance))
+    caption = f"{policy.name}: warm-up, nominal command"
+    if recorder is not None or video is not None:
+        def on_tick() -> None:
+            if recorder is not None:
+                recorder.tick()
+            if video is not None:
+                video.maybe_capture(ep.data, caption)
+
+        ep.on_tick = on_tick
     for _ in range(warmup):
         ep.act(1.0, 0.0)
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
@@ -48,6 +62,7 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
             break
         blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
         alpha, dh, k = policy.choose(ep, seeds.behaviour, blind)
+        caption = f"{policy.name}: candidate {k}  alpha {alpha:.2f}  dh {dh:+.3f} m{'  blind' if blind else ''}"
         if recorder is not None:
             recorder.decision(ep.observe(), policy.name, k, alpha, dh, blind,
                               getattr(policy, "last_scores", None), getattr(policy, "last_context", None))
@@ -67,6 +82,9 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
         dhs.append(dh)
     ep.task.close()
     recording = None if recorder is None else str(recorder.close())
+    if video is not None:
+        video_path = str(video.save(Path(video_to)))
+        video.close()
     metrics = episode_metrics(ep.task.log.as_arrays(), ep.task.control_timestep, ep.task.success, ep.task.fell,
                               distance_horizon)
     metrics.update(method=policy.name, cost=float(np.mean(costs)) if costs else float("nan"),
@@ -74,4 +92,6 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
                    difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
     if recording is not None:
         metrics["recording"] = recording
+    if video is not None:
+        metrics["video"] = video_path
     return metrics

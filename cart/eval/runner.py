@@ -45,7 +45,8 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None, out_dir: Path | None = N
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon),
-                    record_to=None if out_dir is None else recording_path(str(cfg.record), out_dir, key.name))
+                    record_to=None if out_dir is None else recording_path(str(cfg.record), out_dir, key.name),
+                    video_to=out_dir / "videos" / f"{key.name}.mp4" if out_dir is not None and cfg.video else None)
     row.update(terrain=key.terrain, trial=key.trial)
     return row
 

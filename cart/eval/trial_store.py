@@ -46,7 +46,8 @@ def fingerprint(cfg: DictConfig) -> str:
     if "data" in spec:
         spec["data"] = {k: spec["data"][k] for k in _TRIAL_DATA_KEYS if k in spec["data"]}
     spec.pop("ckpt", None)
-    spec.pop("record", None)  # recording reads, never changes, a trial
+    for key in ("record", "video", "video_distance"):  # they read, never change, a trial
+        spec.pop(key, None)
     spec["trial_format"] = TRIAL_FORMAT
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 

@@ -4,7 +4,7 @@ Entities (timeline ``sim_time``): ``world/terrain`` (the height raster, coloured
 tile's look), ``world/tiles`` (one outline per tile, coloured by its feel and labelled
 "visual/physical"), ``world/robot`` (base pose), ``world/robot/trajectory``,
 ``world/robot/feet`` (red in stance), ``world/scan`` (the height scan's ground points),
-``world/robot/camera`` (pinhole with the RGB and depth images), ``decision/scores`` (the
+``world/robot/camera`` (pinhole with the RGB image), ``camera/depth``, ``decision/scores`` (the
 K candidate scores), ``decision/chosen`` (the chosen candidate's bar alone),
 ``decision/log`` (text), and time series under ``plots/``: commands, angular rates,
 foot slip and each decision's cost terms.
@@ -57,6 +57,30 @@ def terrain_mesh(info: StaticInfo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return verts, tris, np.clip(colours * shade[:, None], 0, 255).astype(np.uint8)
 
 
+def blueprint(start: tuple[float, float, float]):
+    """The layout a recording opens with: the 3D world following the robot, the camera, the
+    candidate scores and the chosen one, the decision log, angular rates and commands."""
+    import rerun.blueprint as rrb
+
+    x, y, z = start
+    eye = rrb.EyeControls3D(position=[x - 2.2, y - 2.6, z + 1.2], look_target=[x + 0.8, y, z - 0.4],
+                            tracking_entity="world/robot")
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(rrb.Spatial3DView(name="world", origin="world", eye_controls=eye),
+                         rrb.Horizontal(rrb.TimeSeriesView(name="angular rates", origin="plots/angular_rate"),
+                                        rrb.TimeSeriesView(name="commands", origin="plots/command")),
+                         row_shares=[3, 1]),
+            rrb.Vertical(rrb.Horizontal(rrb.Spatial2DView(name="trunk camera", origin="world/robot/camera"),
+                                        rrb.Spatial2DView(name="depth", origin="camera")),
+                         rrb.BarChartView(name="candidate scores", origin="decision/scores"),
+                         rrb.BarChartView(name="chosen candidate", origin="decision/chosen"),
+                         rrb.TextLogView(name="decisions", origin="decision/log")),
+            column_shares=[2, 1]),
+        rrb.TimePanel(state="collapsed", play_state="following"),
+        collapse_panels=True)
+
+
 class RerunTrialSink:
     def __init__(self, path: Path, name: str = "cart") -> None:
         import rerun as rr
@@ -77,6 +101,7 @@ class RerunTrialSink:
     def start(self, info: StaticInfo, t_ns: int) -> None:
         rr, rec = self.rr, self.rec
         self._info = info
+        rec.send_blueprint(blueprint(tuple(float(v) for v in info.start_position)))
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         if info.terrain_heights is not None:
             verts, tris, colours = terrain_mesh(info)
@@ -133,7 +158,7 @@ class RerunTrialSink:
             rec.log("world/robot/trajectory", rr.LineStrips3D([np.array(self._path)], colors=[(250, 200, 0)]))
         rec.log("world/scan", rr.Points3D(s.scan_points, radii=0.015, colors=[(255, 0, 255)]))
         rec.log("world/robot/camera/rgb", rr.Image(s.rgb))
-        rec.log("world/robot/camera/depth", rr.DepthImage(s.depth, meter=1.0))
+        rec.log("camera/depth", rr.DepthImage(s.depth, meter=1.0))  # 2D only: not back-projected into the world
         if s.scores is not None:
             scores = np.asarray(s.scores, dtype=np.float64)
             rec.log("decision/scores", rr.BarChart(scores))

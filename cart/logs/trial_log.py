@@ -54,6 +54,7 @@ class StaticInfo:
     tiles: list[tuple[float, float, str, str]] = field(default_factory=list)  # x0, x1, visual, physical
     visual_rgb: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # each look's colour
     h0: float = 0.0  # nominal standing height
+    start_position: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the base at the start
 
 
 @dataclass

@@ -66,7 +66,8 @@ class TrialRecorder:
             candidates=np.asarray(candidates, dtype=np.float64), terrain_heights=course.heights,
             terrain_origin=(course.x_origin, course.y_origin, course.resolution),
             tiles=[(t.x0, t.x1, t.visual, t.physical) for t in course.tiles], visual_rgb=dict(visual_rgb or {}),
-            h0=float(task.command.body_height))
+            h0=float(task.command.body_height),
+            start_position=tuple(float(v) for v in d.qpos[lay.free_qpos:lay.free_qpos + 3]))
         self.sink.start(info, _ns(d.time))
 
     def tick(self) -> None:
