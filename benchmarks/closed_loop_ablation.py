@@ -3,11 +3,12 @@
 same validation courses (every choice is made there), with paired 95 % CIs and the offline
 metrics each checkpoint recorded. Writes benchmarks/results/closed_loop_ablation.json.
 
-    python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN] ... [KEY=VALUE ...]
+    python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN] ... [KEY=VALUE ...] [result=FILE_STEM]
 
-``@MARGIN`` overrides the stored do-no-harm margin (``@0``: none). Each variant is driven
-with the TSS library its checkpoint was trained with (its card's ``tss``: a ``tss.seq_len=4``
-variant beside ``seq_len=2`` ones). The trials go to
+``result=`` names the JSON (default closed_loop_ablation; another stem adds a table beside it
+without rewriting the one it has). ``@MARGIN`` overrides the stored do-no-harm margin
+(``@0``: none). Each variant is driven with the TSS library its checkpoint was trained with
+(its card's ``tss``: a ``tss.seq_len=4`` variant beside ``seq_len=2`` ones). The trials go to
 benchmarks/results/closed_loop_ablation_run/ (or out=DIR), one subdirectory per library
 (``lib-<hash>``), and resume there; the baselines run once per library and every variant
 with that library reuses them.
@@ -43,10 +44,12 @@ def library_overrides(tss: dict) -> list[str]:
 
 def main(argv: list[str]) -> dict:
     out, argv_rest = split_out(argv, RESULTS / "closed_loop_ablation_run")
-    variants, overrides = [], []
+    variants, overrides, stem = [], [], "closed_loop_ablation"
     for arg in argv_rest:
         key, _, value = arg.partition("=")
-        if "." in key or key in ("terrain", "robot", "difficulty"):
+        if key == "result":
+            stem = value
+        elif "." in key or key in ("terrain", "robot", "difficulty"):
             overrides.append(arg)
         else:
             ckpt, _, margin = value.partition("@")
@@ -66,7 +69,7 @@ def main(argv: list[str]) -> dict:
                        "offline": {k: card.metrics[k] for k in OFFLINE if k in card.metrics}}
     result = {"command": shlex.join(["python", "benchmarks/closed_loop_ablation.py", *argv]),
               "courses": "validation", "variants": table}
-    return write_result("closed_loop_ablation", result)
+    return write_result(stem, result)
 
 
 if __name__ == "__main__":

@@ -196,19 +196,21 @@ def test_a_corrupt_or_missing_mcap_is_one_line(recorded, tmp_path):
         log_topics(tmp_path / "absent.mcap")
 
 
+@pytest.mark.parametrize(("text", "message"), [
+    ("topics:\n  lidar: /points\n", "topics.lidar: unknown role; allowed: camera_rgb"),
+    ("topic: {}\n", "unknown key 'topic'"),
+    ("joint_names: [a, b]\n", "joint_names must list 12 names"),
+    ("topics:\n  imu: spot_imu\n", "must be a topic name starting with /"),
+])
+def test_a_bad_topic_map_is_one_line(tmp_path, text, message):
+    path = tmp_path / "map.yaml"
+    path.write_text(text)
+    with pytest.raises(LogError, match=message) as err:
+        TopicMap.from_file(path)
+    assert "\n" not in str(err.value)
+
+
 def test_topic_maps_and_record_kinds_are_checked(tmp_path):
-    bad_role = tmp_path / "role.yaml"
-    bad_role.write_text("topics:\n  lidar: /points\n")
-    with pytest.raises(LogError, match="topics.lidar: unknown role; allowed: camera_rgb"):
-        TopicMap.from_file(bad_role)
-    bad_key = tmp_path / "key.yaml"
-    bad_key.write_text("topic: {}\n")
-    with pytest.raises(LogError, match="unknown key 'topic'"):
-        TopicMap.from_file(bad_key)
-    joints = tmp_path / "joints.yaml"
-    joints.write_text("joint_names: [a, b]\n")
-    with pytest.raises(LogError, match="joint_names must list 12 names"):
-        TopicMap.from_file(joints)
     good = tmp_path / "good.yaml"
     good.write_text("topics:\n  imu: /spot/imu\nfoot_names: [FL, FR, HL, HR]\n")
     mapped = TopicMap.from_file(good)
