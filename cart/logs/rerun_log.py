@@ -2,7 +2,7 @@
 
 Entities (timeline ``sim_time``): ``world/terrain`` (the height raster, coloured by each
 tile's look), ``world/tiles`` (one outline per tile, coloured by its feel and labelled
-"visual/physical"), ``world/robot`` (base pose), ``world/robot/trajectory``,
+"visual/physical"), ``world/robot`` (base pose), ``world/trajectory``,
 ``world/robot/feet`` (red in stance), ``world/scan`` (the height scan's ground points),
 ``world/robot/camera`` (pinhole with the RGB image), ``camera/depth``, ``decision/scores`` (the
 K candidate scores), ``decision/chosen`` (the chosen candidate's bar alone),
@@ -63,8 +63,8 @@ def blueprint(start: tuple[float, float, float]):
     import rerun.blueprint as rrb
 
     x, y, z = start
-    eye = rrb.EyeControls3D(position=[x - 2.2, y - 2.6, z + 1.2], look_target=[x + 0.8, y, z - 0.4],
-                            tracking_entity="world/robot")
+    eye = rrb.EyeControls3D(kind=rrb.components.Eye3DKind.Orbital, tracking_entity="world/robot",
+                            position=[x - 1.3, y - 1.7, z + 0.8], look_target=[x, y, z - 0.3])
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(rrb.Spatial3DView(name="world", origin="world", eye_controls=eye),
@@ -155,7 +155,7 @@ class RerunTrialSink:
         self._flush_ticks()
         self._time(s.t_ns)
         if self._path:
-            rec.log("world/robot/trajectory", rr.LineStrips3D([np.array(self._path)], colors=[(250, 200, 0)]))
+            rec.log("world/trajectory", rr.LineStrips3D([np.array(self._path)], colors=[(250, 200, 0)]))
         rec.log("world/scan", rr.Points3D(s.scan_points, radii=0.015, colors=[(255, 0, 255)]))
         rec.log("world/robot/camera/rgb", rr.Image(s.rgb))
         rec.log("camera/depth", rr.DepthImage(s.depth, meter=1.0))  # 2D only: not back-projected into the world
