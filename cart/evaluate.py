@@ -2,7 +2,7 @@
 eval.methods=[nominal,cart,oracle]``: closed-loop trials of each method on the same seeds
 (disjoint from training) over the scenarios ``eval.terrains x eval.difficulties``, in
 parallel processes and resumable; writes results.csv, summary.md and plots into the run
-directory and prints one JSON line."""
+directory, and the JSON line it prints into result.json."""
 
 from __future__ import annotations
 
@@ -33,7 +33,9 @@ def main(cfg: DictConfig) -> None:
     validate_eval(cfg)
     check_directory(cfg, out_dir)  # all before anything is written into the run directory
     record_run(cfg, out_dir)
-    print(json.dumps(json_safe(evaluate(cfg, out_dir))))
+    result = json_safe(evaluate(cfg, out_dir))
+    (out_dir / "result.json").write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps(result))
 
 
 if __name__ == "__main__":

@@ -83,6 +83,7 @@ def test_evaluate_cli_writes_report_and_json_line(tmp_path):
                  "success_vs_difficulty.png"):
         assert (tmp_path / "eval" / name).stat().st_size > 0
     assert (tmp_path / "eval" / "results.csv").read_text().count("\n") == 1 + 2 * 3
+    assert json.loads((tmp_path / "eval" / "result.json").read_text()) == out
     assert torch.load(ckpt, weights_only=True)["config"]["tss"]["seq_len"] == 1
 
 
