@@ -23,7 +23,6 @@ from omegaconf import DictConfig
 
 import cart.config.store  # noqa: F401  (registers the config schemas)
 from cart.cli import run_cli
-from cart.config.observation_spec import scan_grid
 from cart.config.paths import CONF_DIR
 from cart.config.run_record import record_run
 from cart.config.validate import validate_labelling
@@ -74,9 +73,7 @@ def main(cfg: DictConfig) -> None:
     log_topics(Path(cfg.log))  # a missing or corrupt file is refused before the run directory gets a file
     model = load_checkpoint(str(cfg.ckpt), cfg)
     t = cfg.task
-    geometry = ScanGeometry(scan_grid(t.scan_rows, t.scan_cols, t.scan_length, t.scan_width, t.scan_behind),
-                            spacing=float(t.scan_length) / max(int(t.scan_rows) - 1, 1),
-                            depth_max=float(cfg.robot.camera.depth_max), h0=float(cfg.robot.h0))
+    geometry = ScanGeometry.from_config(t, cfg.robot)
     dt = float(cfg.tss.decision_dt)
     decisions = replay(Path(cfg.log), model, topics, geometry, dt, (int(t.image_height), int(t.image_width)),
                        int(t.proprio_window), bool(cfg.scan_from_depth),

@@ -160,8 +160,7 @@ def test_replay_function_over_a_nominal_log_reports_no_live_match(trained_checkp
     row = run_trial(cfg, library, FixedCommand("nominal", 1.0, 0.0), course_seeds(2, 0.3), 2, warmup=WARMUP,
                     record_to=tmp_path / "nominal.mcap")
     t = cfg.task
-    geometry = ScanGeometry(scan_grid(t.scan_rows, t.scan_cols, t.scan_length, t.scan_width, t.scan_behind), 0.1,
-                            float(cfg.robot.camera.depth_max), float(cfg.robot.h0))
+    geometry = ScanGeometry.from_config(t, cfg.robot)
     decisions = replay(Path(row["recording"]), load_checkpoint(cfg.ckpt, cfg), TopicMap(), geometry, 0.4, (24, 32),
                        int(t.proprio_window))
     assert len(decisions) == row["decisions"] + 1  # the warm-up's end is a decision for replay too

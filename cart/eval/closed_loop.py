@@ -18,7 +18,7 @@ from cart.data.cost import CostAccumulator
 from cart.eval.policies import Policy
 from cart.sim import measurements as meas
 from cart.sim.metrics import episode_metrics
-from cart.sim.trial_recording import TrialRecorder
+from cart.sim.trial_recording import recorder_from_config
 from cart.sim.video import FollowVideo
 from cart.tss import SequenceLibrary
 
@@ -37,10 +37,8 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
     (``cart.sim.video``); the row names it under ``video``.
     """
     ep = Episode(cfg, library, seeds)
-    recorder = None
-    if record_to is not None:
-        visual_rgb = {k: tuple(v.rgb) for k, v in OmegaConf.to_object(cfg.surfaces).visual.items()}
-        recorder = TrialRecorder(record_to, ep.task, ep.physics, library.sequences[:, 0], visual_rgb)
+    recorder = None if record_to is None else recorder_from_config(cfg, record_to, ep.task, ep.physics,
+                                                                   library.sequences[:, 0])
     video = None if video_to is None else FollowVideo(ep.model, ep.task.layout, course=ep.world.course,
                                                       distance=float(cfg.video_distance))
     caption = f"{policy.name}: warm-up, nominal command"

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from cart.config.observation_spec import scan_grid
 from cart.logs import ros2_messages as ros
 from cart.logs.log_observations import (
     Stream,
@@ -56,6 +57,13 @@ class ScanGeometry:
     spacing: float  # grid step (m), the reach of a depth point
     depth_max: float
     h0: float  # nominal standing height: the ground under the feet when the camera sees none
+
+    @classmethod
+    def from_config(cls, task, robot) -> ScanGeometry:
+        """From a config's ``task`` (scan layout) and ``robot`` (camera range, h0) sections."""
+        return cls(scan_grid(task.scan_rows, task.scan_cols, task.scan_length, task.scan_width, task.scan_behind),
+                   spacing=float(task.scan_length) / max(int(task.scan_rows) - 1, 1),
+                   depth_max=float(robot.camera.depth_max), h0=float(robot.h0))
 
 
 def _camera_extrinsic(streams: dict[str, Stream], frame: str) -> tuple[np.ndarray, np.ndarray]:

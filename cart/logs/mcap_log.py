@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from cart.errors import ConfigError
+from cart.logs.ros2_messages import stamp_ns
 from cart.logs.ros2_types import schema_name, schema_text
 
 
@@ -94,9 +95,7 @@ def read_messages(path: Path, topics: dict[str, str], optional: Iterable[str] = 
             reader = make_reader(f, decoder_factories=[DecoderFactory()])
             for _, channel, message, decoded in reader.iter_decoded_messages(topics=wanted, log_time_order=True):
                 head = getattr(decoded, "header", None)
-                t = message.log_time if head is None else (int(head.stamp.sec) * 1_000_000_000
-                                                           + int(head.stamp.nanosec))
-                by_topic[channel.topic].append((t, decoded))
+                by_topic[channel.topic].append((message.log_time if head is None else stamp_ns(head), decoded))
     except Exception as err:
         raise _open_error(Path(path), err) from None
     for msgs in by_topic.values():

@@ -52,7 +52,7 @@ def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.
         raise ConfigError(f"controller._target_={cfg.controller._target_}: cannot inject a stance-foot offset "
                           "(the dq-vibration study needs controller=trot)")
     video = FollowVideo(env.physics.model.ptr, task.layout, distance=float(cfg.video_distance),
-                                course=world.course) if cfg.video else None
+                        course=world.course) if cfg.video else None
     recorder = _recorder(cfg, out_dir, task, env.physics, name)
     ticks = int(round(TssConfig().decision_dt / task.control_timestep))  # CART's decision period
     action = np.array([cfg.alpha, cfg.dh])
@@ -78,10 +78,7 @@ def walk(cfg: DictConfig, out_dir: Path | None = None, foot_offset_y: float = 0.
 def _recorder(cfg: DictConfig, out_dir: Path | None, task: TraversalTask, physics, name: str):
     if str(cfg.record) == "none" or out_dir is None:
         return None
-    from omegaconf import OmegaConf
+    from cart.sim.trial_recording import recorder_from_config, recording_path
 
-    from cart.sim.trial_recording import TrialRecorder, recording_path
-
-    visual_rgb = {k: tuple(v.rgb) for k, v in OmegaConf.to_object(cfg.surfaces).visual.items()}
-    return TrialRecorder(recording_path(str(cfg.record), out_dir, name), task, physics,
-                         np.array([[cfg.alpha, cfg.dh]]), visual_rgb)
+    return recorder_from_config(cfg, recording_path(str(cfg.record), out_dir, name), task, physics,
+                                np.array([[cfg.alpha, cfg.dh]]))

@@ -6,12 +6,11 @@ one control tick of proprioception each (the task stacks 0.4 s of them).
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
-from cart.config.observation_spec import PROPRIO_DIM, PROPRIO_FIELDS, scan_grid  # noqa: F401  (the layout proprio_row writes)
+from cart.config.observation_spec import PROPRIO_DIM, PROPRIO_FIELDS, scan_grid  # noqa: F401  (re-exported)
+from cart.logs.log_observations import scan_points_world  # one arithmetic for live S_m and log replay
 from cart.sim import measurements as meas
 from cart.sim.control.base import BaseCommand
 from cart.sim.robot import RobotLayout
@@ -55,13 +54,8 @@ def high_level_command(data: mujoco.MjData, layout: RobotLayout, speed: float, h
 def height_scan(data: mujoco.MjData, layout: RobotLayout, course: TerrainCourse, grid: np.ndarray) -> np.ndarray:
     """Ground height at the scan points relative to the base (negative below it), float32."""
     q = layout.free_qpos
-    x, y, z = data.qpos[q:q + 3]
-    r = data.xmat[layout.trunk_body]
-    yaw = math.atan2(r[3], r[0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    wx = x + c * grid[:, 0] - s * grid[:, 1]
-    wy = y + s * grid[:, 0] + c * grid[:, 1]
-    return (course.height_at(wx, wy) - z).astype(np.float32)
+    xy = scan_points_world(data.qpos[q:q + 3], data.xmat[layout.trunk_body].reshape(3, 3), grid)
+    return (course.height_at(xy[:, 0], xy[:, 1]) - data.qpos[q + 2]).astype(np.float32)
 
 
 def proprio_row(data: mujoco.MjData, layout: RobotLayout, command: np.ndarray) -> np.ndarray:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from omegaconf import DictConfig, OmegaConf
 
 from cart.config.schema import LEGS
 from cart.errors import ConfigError
@@ -27,6 +28,13 @@ SUFFIX = {"mcap": ".mcap", "rerun": ".rrd"}
 def recording_path(kind: str, directory: Path, name: str) -> Path | None:
     """Where a trial named ``name`` is recorded under ``directory`` (None: not recorded)."""
     return None if kind == "none" else Path(directory) / "recordings" / f"{name}{SUFFIX[kind]}"
+
+
+def recorder_from_config(cfg: DictConfig, path: Path, task: TraversalTask, physics,
+                         candidates: np.ndarray) -> TrialRecorder:
+    """A :class:`TrialRecorder` whose terrain is drawn in the config's visual-class colours."""
+    visual_rgb = {k: tuple(v.rgb) for k, v in OmegaConf.to_object(cfg.surfaces).visual.items()}
+    return TrialRecorder(path, task, physics, candidates, visual_rgb)
 
 
 def make_sink(path: Path) -> TrialSink:
