@@ -172,6 +172,13 @@ class TrotConfig:
     reach_down_speed: float = 0.5  # m/s a late swing foot keeps extending while unloaded
     max_reach: float = 0.1  # m: how far below its planned height a late foot may reach
     contact_force: float = 1.0  # N on the foot's touch sensor that counts as contact
+    # Terrain-aware swing (stairs): footholds moved off step edges and swing apex raised over
+    # the ground ahead, both read from the course's height raster. Off: the blind trot.
+    terrain_aware: bool = False
+    edge_margin: float = 0.05  # m of level ground wanted either side of a foothold
+    knee_margin_fraction: float = 0.5  # plus this share of the knee's fore-aft offset, on the knee's side
+    edge_tolerance: float = 0.02  # m of height change within the margin that counts as an edge
+    step_clearance: float = 0.05  # m the swing foot keeps above the highest ground on its path
 
 
 @dataclass

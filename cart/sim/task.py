@@ -82,6 +82,8 @@ class TraversalTask(composer.Task):
     def after_compile(self, physics, random_state) -> None:
         self.layout = self._world.layout(physics.model.ptr)
         self.controller = self._factory(self.layout)
+        if hasattr(self.controller, "set_height_map"):  # a controller that plans from the ground ahead
+            self.controller.set_height_map(self.course.height_at)
         self._camera = None  # a new model needs new renderers
 
     def action_spec(self, physics) -> specs.BoundedArray:

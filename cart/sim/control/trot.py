@@ -19,6 +19,7 @@ times. Both are the same code.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 
 import mujoco
@@ -33,6 +34,9 @@ from cart.sim.robot import RobotLayout
 # Diagonal pairs FL+HR and FR+HL swing half a period apart.
 _PHASE_OFFSET = np.array([0.0, 0.5, 0.5, 0.0])
 _GRAVITY = 9.81
+
+# A height map: world (x, y) arrays -> ground heights of the same shape (the course raster).
+HeightMap = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:
@@ -53,6 +57,7 @@ class TrotState:
     swing: np.ndarray  # (N, 4) bool
     slope: np.ndarray  # (N, 2) world dz/dx, dz/dy
     v_bias: np.ndarray  # (N, 2) integral velocity correction
+    lift_ground: np.ndarray  # (N, 4) raster height where each foot last lifted off (terrain_aware)
 
     def copy(self) -> TrotState:
         return TrotState(*(getattr(self, f.name).copy() for f in fields(self)))
@@ -72,6 +77,7 @@ class TrotInputs:
     q: np.ndarray  # (N, 4, 3) leg joint angles
     touch: np.ndarray  # (N, 4) foot touch force
     feet: np.ndarray  # (N, 4, 3) foot site positions, world
+    base: np.ndarray  # (N, 3) trunk position, world
 
     @classmethod
     def gather(cls, datas: list[mujoco.MjData], layout: RobotLayout) -> TrotInputs:
@@ -80,7 +86,8 @@ class TrotInputs:
         return cls(rot, vel, np.stack([d.qvel[f + 3:f + 6] for d in datas]),
                    np.stack([d.qpos[jq] for d in datas]).reshape(-1, 4, 3),
                    np.stack([d.sensordata[layout.touch_adr] for d in datas]),
-                   np.stack([d.site_xpos[layout.foot_sites] for d in datas]))
+                   np.stack([d.site_xpos[layout.foot_sites] for d in datas]),
+                   np.stack([d.xpos[layout.trunk_body] for d in datas]))
 
 
 class TrotController:
@@ -108,18 +115,36 @@ class TrotController:
         self.swing_height = self.cfg.swing_height * float(np.mean(self.kin.l1 + self.kin.l2))
         self.tilt_scale = self.weight * float(np.mean(np.abs(self.kin.hip[:, 0])))
         self.foot_offset_y = 0.0  # injected lateral stance-foot offset dq (paper Fig. 3)
+        self.height_map: HeightMap | None = None  # read only with cfg.terrain_aware (set_height_map)
         self.state = self._initial_state(np.zeros((4, 3)))
 
     def _set_nominal(self, nominal: np.ndarray) -> None:
         self.nominal = nominal
         self._step_lo, self._step_hi = nominal - self.cfg.max_step, nominal + self.cfg.max_step
+        # Fore-aft probe points (4, 9) around a foothold for the edge test: edge_margin behind
+        # and ahead, plus a share of the knee's offset from the foot on the knee's side.
+        kin, cfg = self.kin, self.cfg
+        stand = nominal.copy()
+        stand[:, 2] = -(self.robot.h0 - kin.foot_radius)
+        q = inverse_kinematics(kin, stand)
+        knee_dx = kin.hip[:, 0] - kin.l1 * np.sin(q[:, 1] + kin.beta1) - nominal[:, 0]
+        ahead = cfg.edge_margin + cfg.knee_margin_fraction * np.maximum(knee_dx, 0.0)
+        behind = cfg.edge_margin + cfg.knee_margin_fraction * np.maximum(-knee_dx, 0.0)
+        t = np.linspace(-1.0, 1.0, 9)
+        self._edge_probe = np.where(t < 0, t[None] * behind[:, None], t[None] * ahead[:, None])
 
     def _initial_state(self, feet_world: np.ndarray) -> TrotState:
         targets = self.nominal.copy()
         targets[:, 2] = -(self.robot.h0 - self.kin.foot_radius)
         return TrotState(np.zeros(1, dtype=np.int64), targets[None].copy(), targets[None].copy(),
                          feet_world[None].copy(), np.zeros((1, 4)), np.ones((1, 4), dtype=bool),
-                         np.zeros((1, 4), dtype=bool), np.zeros((1, 2)), np.zeros((1, 2)))
+                         np.zeros((1, 4), dtype=bool), np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 4)))
+
+    def set_height_map(self, height_map: HeightMap) -> None:
+        """The ground heights a terrain-aware swing plans footholds and clearance from (the
+        course raster, as a robot's elevation map would give it); ignored unless
+        ``terrain_aware``."""
+        self.height_map = height_map
 
     # -- protocol ---------------------------------------------------------------------
     def standing_pose(self, height: float) -> np.ndarray:
@@ -211,6 +236,10 @@ class TrotController:
         hold_y = ny + (vy + wz * nx) * half + cfg.raibert_gain * (vhy - commands[:, 1])[:, None]
         hold_x = np.minimum(np.maximum(hold_x, self._step_lo[:, 0]), self._step_hi[:, 0])
         hold_y = np.minimum(np.maximum(hold_y, self._step_lo[:, 1]), self._step_hi[:, 1])
+        terrain = cfg.terrain_aware and self.height_map is not None
+        if terrain:
+            hold_x = np.minimum(np.maximum(hold_x + self._edge_shift(inp.base, cy, sy, hold_x, hold_y),
+                                           self._step_lo[:, 0]), self._step_hi[:, 0])
         # Feet travel forward only while high (20-80 % of swing) so they do not trip on bumps.
         blend = _smoothstep((s_swing - 0.2) / 0.6)
         # A foot that meets the ground late in its swing stays where it touched rather
@@ -231,13 +260,20 @@ class TrotController:
         reached = np.minimum(st.reach + cfg.reach_down_speed * dt, cfg.max_reach)
         st.reach[:] = np.where(stance & ~st.landed, reached, st.reach)
 
-        gx = cy * st.slope[:, :1] + sy * st.slope[:, 1:]
-        gy = -sy * st.slope[:, :1] + cy * st.slope[:, 1:]
-        ground = gx * tx + gy * ty - (commands[:, 3:4] - kin.foot_radius)
+        if terrain:
+            ground = self._raster_ground(st, inp.base, inp.feet, cy, sy, hold_x, hold_y, blend, swing, lifting)
+        else:
+            gx = cy * st.slope[:, :1] + sy * st.slope[:, 1:]
+            gy = -sy * st.slope[:, :1] + cy * st.slope[:, 1:]
+            ground = gx * tx + gy * ty
+        ground = ground - (commands[:, 3:4] - kin.foot_radius)
         # Up in the first 30 % of swing, down in the last 30 %, zero vertical speed at
         # lift-off and touchdown: no stomping.
         lift = np.where(swing, self.swing_height * _smoothstep(np.minimum(s_swing, 1.0 - s_swing) / 0.3), -st.reach)
         level = cfg.level_gain * (-pitch * kin.hip[:, 0] + roll * kin.hip[:, 1])
+        if terrain:
+            lift = lift + np.where(swing, self._extra_clearance(inp.base, cy, sy, tx, ty, hold_x, hold_y,
+                                                                ground + lift + level, s_swing), 0.0)
         z_new = ground + lift + level
         st.targets[..., 2] = np.where(early, np.maximum(z_new, st.targets[..., 2]), z_new)
 
@@ -259,6 +295,60 @@ class TrotController:
             q_des -= tau / self.kp
         st.tick += 1
         return q_des.reshape(-1, 12)
+
+    def _world_xy(self, base: np.ndarray, cy: np.ndarray, sy: np.ndarray, x: np.ndarray,
+                  y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Yaw-frame offsets (N, ...) from the base to world x, y."""
+        return base[:, :1] + cy * x - sy * y, base[:, 1:2] + sy * x + cy * y
+
+    def _edge_shift(self, base: np.ndarray, cy: np.ndarray, sy: np.ndarray, hold_x: np.ndarray,
+                    hold_y: np.ndarray) -> np.ndarray:
+        """Fore-aft foothold shifts (N, 4) off step edges: the smallest candidate shift whose
+        ground stays within ``edge_tolerance`` of the foothold's over the leg's margins.
+        A blind trot stood a hind foot just before a riser and a front foot just past one's
+        nose, and the shank caught the edge (measured on stairs), so the margin is wider on
+        the side the knee points to."""
+        shifts = np.arange(-7, 8)[np.argsort(np.abs(np.arange(-7, 8)), kind="stable")] * 0.025  # 0, -, +, ...
+        along = hold_x[..., None, None] + shifts[:, None] + self._edge_probe[:, None, :]  # (N, 4, S, P)
+        wx, wy = self._world_xy(base, cy[..., None, None], sy[..., None, None], along,
+                                np.broadcast_to(hold_y[..., None, None], along.shape))
+        h = self.height_map(wx, wy)
+        centre = self._edge_probe.shape[-1] // 2
+        uneven = np.abs(h - h[..., centre:centre + 1]).max(axis=-1) > self.cfg.edge_tolerance  # (N, 4, S)
+        first_even = np.argmin(uneven, axis=-1)  # the first False; 0 when all are uneven
+        return np.where(uneven.all(axis=-1), 0.0, shifts[first_even])
+
+    def _raster_ground(self, st: TrotState, base: np.ndarray, feet: np.ndarray, cy: np.ndarray,
+                       sy: np.ndarray, hold_x: np.ndarray, hold_y: np.ndarray, blend: np.ndarray, swing: np.ndarray,
+                       lifting: np.ndarray) -> np.ndarray:
+        """Ground height (N, 4) under each foot relative to the mean of the four, from the
+        raster: stance feet where they stand (``feet``, world), swing feet moving from their lift-off ground to
+        their foothold's as they travel. The base then rides ``h_cmd`` above the mean foot
+        ground, level, however the steps lie; a plane fitted to touchdowns cannot tell a
+        step from a slope, and a foot stepping down a stair reached for ground that was not there."""
+        # Where each foot really is: a stance target that drifts while the body stalls must
+        # not carry the foot's ground over a riser with it (measured: feet lifted, it fell).
+        here = self.height_map(feet[..., 0], feet[..., 1])
+        st.lift_ground[lifting] = here[lifting]
+        hx, hy = self._world_xy(base, cy, sy, hold_x, hold_y)
+        landing = self.height_map(hx, hy)
+        ground = np.where(swing, st.lift_ground + (landing - st.lift_ground) * blend, here)
+        return ground - ground.mean(axis=1, keepdims=True)
+
+    def _extra_clearance(self, base: np.ndarray, cy: np.ndarray, sy: np.ndarray, tx: np.ndarray,
+                         ty: np.ndarray, hold_x: np.ndarray, hold_y: np.ndarray, z_planned: np.ndarray,
+                         s_swing: np.ndarray) -> np.ndarray:
+        """Extra lift (N, 4) so a swing foot clears the highest ground between it and its
+        foothold by ``step_clearance``, fading to zero at lift-off and touchdown as the lift does."""
+        cfg, r = self.cfg, self.kin.foot_radius
+        t = np.linspace(0.0, 1.0, 5)
+        px = tx[..., None] + (hold_x - tx)[..., None] * t
+        py = ty[..., None] + (hold_y - ty)[..., None] * t
+        wx, wy = self._world_xy(base, cy[..., None], sy[..., None], px, py)
+        highest = self.height_map(wx, wy).max(axis=-1)
+        bottom = base[:, 2:3] + z_planned - r  # the foot's lowest point if it followed the plan
+        envelope = _smoothstep(np.minimum(s_swing, 1.0 - s_swing) / 0.3)
+        return np.maximum(highest + cfg.step_clearance - bottom, 0.0) * envelope
 
     def _support_forces(self, inp: TrotInputs, stance: np.ndarray, feet: np.ndarray, roll: np.ndarray,
                         pitch: np.ndarray) -> np.ndarray:

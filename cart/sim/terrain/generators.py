@@ -94,13 +94,16 @@ def slope_down(rng: np.random.Generator, ny: int, nx: int, res: float, difficult
 
 def stairs(rng: np.random.Generator, ny: int, nx: int, res: float, difficulty: float,
            ranges: GeneratorRanges) -> np.ndarray:
-    """Steps up over the first half of the tile and down over the second."""
-    rise = lerp(ranges.stair_height, difficulty)
+    """A flight up, a landing, and a flight down: riser height grows with difficulty; riser
+    and tread vary +-10 % per tile, so courses on stairs differ by seed."""
+    rise = lerp(ranges.stair_height, difficulty) * rng.uniform(0.9, 1.1)
+    tread = ranges.stair_length * rng.uniform(0.9, 1.1)
     x = np.arange(nx) * res
     length = x[-1]
-    n_steps = max(1, int((length / 2 - 0.3) / ranges.stair_length))
-    up = np.floor(np.clip(x - 0.3, 0, None) / ranges.stair_length).clip(0, n_steps)
-    down = np.floor(np.clip(length - 0.3 - x, 0, None) / ranges.stair_length).clip(0, n_steps)
+    n_steps = max(1, int((length / 2 - 0.3) / tread))
+    # Step k (1..n) starts k - 1 treads after the 0.3 m approach, going up; mirrored going down.
+    up = np.where(x >= 0.3, np.floor((x - 0.3) / tread) + 1, 0).clip(0, n_steps)
+    down = np.where(x <= length - 0.3, np.floor((length - 0.3 - x) / tread) + 1, 0).clip(0, n_steps)
     profile = rise * np.minimum(up, down)
     return np.broadcast_to(profile, (ny, nx)).copy()
 
