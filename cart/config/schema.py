@@ -137,9 +137,13 @@ class TerrainConfig:
     name: str = MISSING
     kinds: list[str] = field(default_factory=lambda: ["flat"])  # flat rough boxes slope_up slope_down stairs
     surfaces: list[SurfacePair] = field(default_factory=list)
-    order: str = "cycle"  # cycle | random: how tiles draw from kinds and surfaces
+    order: str = "cycle"  # cycle | random | shuffle: how tiles draw from kinds and surfaces
     num_tiles: int = 6
     tile_length: float = 2.0
+    tile_length_range: list[float] | None = None  # [lo, hi] m: each tile's length drawn per seed
+    # probability that a tile keeps its feel under another look of the course's surfaces
+    # (visual-texture paradox tiles, e.g. in training data); 0: every tile looks as it feels
+    paradox_rate: float = 0.0
     width: float = 4.0
     resolution: float = 0.04  # raster cell size (m)
     start_length: float = 2.0

@@ -73,6 +73,10 @@ def validate_world(cfg: DictConfig) -> None:
     check_range(cfg, "task.proprio_window", 1, 500, integer=True)
     check_range(cfg, "task.scan_rows", 1, 256, integer=True)
     check_range(cfg, "task.scan_cols", 1, 256, integer=True)
+    check_range(cfg, "terrain.paradox_rate", 0.0, 1.0)
+    span = cfg.terrain.get("tile_length_range")
+    if span is not None and not (len(span) == 2 and 0.5 <= float(span[0]) <= float(span[1]) <= 20.0):
+        raise ConfigError(f"terrain.tile_length_range={list(span)}: must be [lo, hi] metres with 0.5 <= lo <= hi <= 20")
 
 
 def validate_labelling(cfg: DictConfig) -> None:

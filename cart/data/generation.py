@@ -41,6 +41,31 @@ def _container(node: DictConfig) -> dict:
     return OmegaConf.to_container(node, resolve=True)
 
 
+# Options added after datasets existed: left out of the spec at their defaults, so datasets
+# they do not change keep their hashes (as label_copies below).
+_TERRAIN_DEFAULTS = {"tile_length_range": None, "paradox_rate": 0.0}
+_TERRAIN_AWARE_KEYS = ("terrain_aware", "edge_margin", "knee_margin_fraction", "edge_tolerance", "step_clearance")
+STAIRS_TILE_VERSION = 2  # the flight-landing-flight stairs tile (version 1 had a ridge between its flights)
+
+
+def _terrain_spec(cfg: DictConfig) -> dict:
+    terrain = _container(cfg.terrain)
+    for key, default in _TERRAIN_DEFAULTS.items():
+        if terrain.get(key, default) == default:
+            terrain.pop(key, None)
+    if "stairs" in terrain.get("kinds", ()):
+        terrain["stairs_tile"] = STAIRS_TILE_VERSION
+    return terrain
+
+
+def _controller_spec(cfg: DictConfig) -> dict:
+    controller = _container(cfg.controller)
+    if "terrain_aware" in controller and not controller["terrain_aware"]:  # the blind trot, bit for bit
+        for key in _TERRAIN_AWARE_KEYS:
+            controller.pop(key, None)
+    return controller
+
+
 def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     """Everything that determines a dataset's bytes (and nothing that does not, like workers)."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
@@ -48,8 +73,8 @@ def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     if data.label_copies > 1:  # only then: exact-label datasets keep the hashes they always had
         keep += ("label_copies", "label_noise_scale")
     return {
-        "robot": _container(cfg.robot), "terrain": _container(cfg.terrain), "surfaces": _container(cfg.surfaces),
-        "controller": _container(cfg.controller), "physics": _container(cfg.physics), "task": _container(cfg.task),
+        "robot": _container(cfg.robot), "terrain": _terrain_spec(cfg), "surfaces": _container(cfg.surfaces),
+        "controller": _controller_spec(cfg), "physics": _container(cfg.physics), "task": _container(cfg.task),
         "tss": _container(cfg.tss), "library_hash": library.content_hash, "cost": _container(cfg.cost),
         "data": {k: v for k, v in asdict(data).items() if k in keep},
     }

@@ -54,10 +54,13 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
         ep.act(1.0, 0.0)
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
     lay = ep.task.layout
-    costs, alphas, dhs, blinds = [], [], [], []
+    costs, alphas, dhs, blinds, surfaces = [], [], [], [], []
+    course, base = ep.world.course, lay.free_qpos
     for i in range(max_decisions):
         if ep.done:
             break
+        # the ground under the base as the decision is made: "look/feel" (paradox studies)
+        surfaces.append("/".join(course.surface_at(float(ep.data.qpos[base]), float(ep.data.qpos[base + 1]))))
         blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
         alpha, dh, k = policy.choose(ep, seeds.behaviour, blind)
         caption = f"{policy.name}: candidate {k}  alpha {alpha:.2f}  dh {dh:+.3f} m{'  blind' if blind else ''}"
@@ -87,6 +90,7 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
                               distance_horizon)
     metrics.update(method=policy.name, cost=float(np.mean(costs)) if costs else float("nan"),
                    decisions=len(costs), alpha_profile=alphas, dh_profile=dhs, blind_profile=blinds,
+                   surface_profile=surfaces,
                    difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
     if recording is not None:
         metrics["recording"] = recording

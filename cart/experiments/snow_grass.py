@@ -1,16 +1,26 @@
-"""Paper Fig. 1, the visual-texture paradox: does CART notice that "snow" is grass?
+"""Paper Fig. 1, the visual-texture paradox: does CART notice, and act on, how the ground feels?
 
-``python -m cart.experiments.snow_grass ckpt=PATH``: CART drives calibration runs on
-true snow and on true grass; the mean context of each physical surface is its centroid.
-Then it traverses the snow / grass / snow-looking-grass course; at each 0.4 s decision
-the context is assigned to the nearest centroid, for the full context S_hat = [c_t; z_p]
-and for a vision-only context (c_t, the exteroceptive part). Reported: when, after the
-first decision on a paradox tile, the assignment switches to grass (seconds, decisions)
-and CART's commands per tile type. Writes decisions.csv, assignment.png, summary.md.
+``python -m cart.experiments.snow_grass ckpt=PATH [terrain=grass_ice]``: the course's two
+natural classes (surfaces whose look is their own: snow and grass, or grass and ice) and its
+paradox tiles (one look over the other's feel: snow-looking grass, or grass-looking ice).
+1. Context: CART drives calibration runs on each pure class; the mean context of each
+   is its centroid. Along traversals of the course each decision's context is assigned to
+   the nearest centroid, for S_hat = [c_t; z_p] and for the vision-only part c_t: when,
+   after the first decision on a paradox tile, does it switch to the true feel?
+2. Commands: nominal, vision_only (``study.vision_only_ckpt``, a model trained with
+   ``ablation=no_proprio``), cart and the oracle drive the same held-out courses. Reported:
+   each surface's most frequent command per method (the oracle's is the best-command
+   table), per paradox visit how many decisions until a method's command is the one it
+   gives on true tiles of that feel (``switch_fraction``: within 2), and time, slip per
+   second, falls and angular-rate variance per method (``cart.experiments.paradox``).
+Writes decisions.csv, assignment.png, commands.csv, summary.md and, with
+``study.results_json``, that JSON file too.
 """
 
 from __future__ import annotations
 
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,16 +29,20 @@ from omegaconf import DictConfig, OmegaConf
 
 from cart.errors import ConfigError
 from cart.eval.csv_rows import write_csv
-from cart.experiments import Study, run_study
+from cart.eval.jsonsafe import json_safe
+from cart.experiments import Study, paradox, run_study
 from cart.experiments.common import markdown_table, parallel_map
 
-CLASSES = ("snow", "grass")
+
+def natural_classes(cfg: DictConfig) -> tuple[str, ...]:
+    """The course's classes that look as they feel (calibration surfaces), in config order."""
+    return tuple(dict.fromkeys(str(p.physical) for p in cfg.terrain.surfaces if p.visual == p.physical))
 
 
-def tile_type(visual: str, physical: str) -> str:
-    if visual == "snow" and physical == "grass":
+def tile_type(visual: str, physical: str, classes: tuple[str, ...]) -> str:
+    if visual != physical and physical in classes:
         return "paradox"
-    return physical if visual == physical and physical in CLASSES else "other"
+    return physical if visual == physical and physical in classes else "other"
 
 
 def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
@@ -43,7 +57,7 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
 
     cfg, course, seed, decisions, out = args
     run_cfg = cfg.copy()
-    if course in CLASSES:
+    if course != "paradox":
         run_cfg.terrain.surfaces = [SurfacePair(course, course)]
     library = build_library(OmegaConf.to_object(run_cfg.tss))
     seen: list = []
@@ -57,6 +71,26 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
              "dh": row["dh_profile"][i], "context": d.context} for i, d in enumerate(seen)]
 
 
+def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
+    """One method's trial row on held-out paradox course ``seed`` (with its surface profile)."""
+    from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.closed_loop import run_trial
+    from cart.eval.eval_config import course_seeds
+    from cart.eval.policies import make_policy
+    from cart.sim.trial_recording import recording_path
+    from cart.tss import build_library
+
+    cfg, method, seed, decisions, out = args
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
+    model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
+    policy = make_policy(method, library, model)
+    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
+                    warmup=int(cfg.data.warmup_decisions),
+                    record_to=recording_path(str(cfg.record), out, f"compare-{method}-seed{seed}"))
+    return {**row, "seed": seed}
+
+
 def nearest(x: np.ndarray, centroids: dict[str, np.ndarray]) -> list[str]:
     names = list(centroids)
     dist = np.stack([np.linalg.norm(x - centroids[n], axis=1) for n in names], axis=1)
@@ -64,32 +98,35 @@ def nearest(x: np.ndarray, centroids: dict[str, np.ndarray]) -> list[str]:
 
 
 def switch_latencies(rows: list[dict], key: str, dt: float) -> list[float]:
-    """Per paradox-tile visit: decisions from first contact until ``key`` says grass (NaN: never)."""
+    """Per paradox-tile visit: decisions from first contact until ``key`` names the tile's
+    physical class (NaN: never)."""
     out, i = [], 0
     while i < len(rows):
         if rows[i]["tile"] == "paradox" and (i == 0 or rows[i - 1]["tile"] != "paradox"):
             j = i
-            while j < len(rows) and rows[j]["tile"] == "paradox" and rows[j][key] != "grass":
+            while j < len(rows) and rows[j]["tile"] == "paradox" and rows[j][key] != rows[j]["physical"]:
                 j += 1
             out.append(float(j - i) if j < len(rows) and rows[j]["tile"] == "paradox" else float("nan"))
         i += 1
     return out
 
 
-def _plot(path: Path, rows: list[dict]) -> None:
+def _plot(path: Path, rows: list[dict], classes: tuple[str, ...]) -> None:
     fig = Figure(figsize=(8, 4))
     a, b = fig.subplots(2, 1, sharex=True)
     t = np.array([r["t"] for r in rows])
-    colours = {"snow": "lightsteelblue", "grass": "palegreen", "paradox": "khaki", "other": "white"}
+    first, second = classes[0], classes[1]
+    palette = ["lightsteelblue", "palegreen", "thistle", "wheat"]
+    colours = {c: palette[i % len(palette)] for i, c in enumerate(classes)} | {"paradox": "khaki", "other": "white"}
     dt = t[1] - t[0] if len(t) > 1 else 0.4
     for ax in (a, b):
         for r in rows:
             ax.axvspan(r["t"], r["t"] + dt, color=colours[r["tile"]], lw=0)
-    a.step(t, [r["assign_full"] == "snow" for r in rows], where="post", label="S_hat (vision + proprio)")
-    a.step(t, [0.03 + (r["assign_vision"] == "snow") for r in rows], where="post", ls="--",
+    a.step(t, [r["assign_full"] == first for r in rows], where="post", label="S_hat (vision + proprio)")
+    a.step(t, [0.03 + (r["assign_vision"] == first) for r in rows], where="post", ls="--",
            label="vision-only c_t")
-    a.set_yticks([0, 1], ["grass", "snow"])
-    a.set_title("nearest context centroid (background: snow, grass, khaki = snow-looking grass)")
+    a.set_yticks([0, 1], [second, first])
+    a.set_title(f"nearest context centroid (background: {first}, {second}, khaki = paradox tile)")
     a.legend(fontsize=7)
     b.step(t, [r["alpha"] for r in rows], where="post", label="alpha")
     b.step(t, [1 + 10 * r["dh"] for r in rows], where="post", label="1 + 10 dh (m)")
@@ -99,34 +136,73 @@ def _plot(path: Path, rows: list[dict]) -> None:
     fig.savefig(path, dpi=120)
 
 
+def _plot_profiles(path: Path, rows: dict[str, dict], dt: float, surface_colour: dict[str, tuple]) -> None:
+    """One held-out course: the surface strip (look above, feel below) under each method's command."""
+    fig = Figure(figsize=(9, 1.2 + 1.1 * len(rows)))
+    axes = fig.subplots(len(rows) + 1, 1, sharex=True, squeeze=False)[:, 0]
+    first = next(iter(rows.values()))
+    for i, surface in enumerate(first["surface_profile"]):
+        visual, physical = surface.split("/")
+        axes[0].axvspan(i * dt, (i + 1) * dt, 0.5, 1.0, color=surface_colour[visual], lw=0)
+        axes[0].axvspan(i * dt, (i + 1) * dt, 0.0, 0.5, color=surface_colour[physical], lw=0)
+    axes[0].set_yticks([0.25, 0.75], ["feel", "look"])
+    axes[0].set_title("course: look (top) and feel (bottom) under the base at each decision", fontsize=8)
+    for ax, (method, row) in zip(axes[1:], rows.items(), strict=True):
+        t = np.arange(len(row["alpha_profile"])) * dt
+        ax.step(t, row["alpha_profile"], where="post", label="alpha")
+        ax.step(t, 1 + 10 * np.asarray(row["dh_profile"]), where="post", label="1 + 10 dh")
+        ax.set_ylabel(method, fontsize=8)
+        ax.set_ylim(0.4, 1.6)
+    axes[1].legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 def validate(cfg: DictConfig, out: Path) -> None:
     from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.policies import MODEL_BASED, MODEL_FREE
 
     s = cfg.study
     if not cfg.ckpt:
         raise ConfigError("ckpt: required (a CART model.pt, e.g. from python train.py experiment=anymal_snow_grass)")
     if load_checkpoint(cfg.ckpt, cfg).fusion is None:
         raise ConfigError(f"ckpt: {cfg.ckpt} has no exteroceptive encoders; the study compares vision and proprio")
-    if s.calibration_runs < 1 or s.traversals < 1:
-        raise ConfigError("study.calibration_runs and study.traversals must be >= 1")
+    if s.calibration_runs < 1 or s.traversals < 1 or s.compare_trials < 0:
+        raise ConfigError("study.calibration_runs and study.traversals must be >= 1, study.compare_trials >= 0")
+    classes = natural_classes(cfg)
+    if len(classes) < 2 or not any(p.visual != p.physical for p in cfg.terrain.surfaces):
+        raise ConfigError(f"terrain={cfg.terrain.name}: needs two surfaces that look as they feel and a paradox "
+                          "surface (one look over another feel), e.g. terrain=snow_grass or terrain=grass_ice")
+    allowed = MODEL_FREE + MODEL_BASED
+    for method in s.methods:
+        if method not in allowed:
+            raise ConfigError(f"study.methods: unknown method {method!r}; allowed: {', '.join(allowed)}")
+    if "vision_only" in s.methods:
+        if not s.vision_only_ckpt:
+            raise ConfigError("study.vision_only_ckpt: required with vision_only in study.methods (a model.pt from "
+                              "python train.py ... ablation=no_proprio), or drop vision_only from study.methods")
+        load_checkpoint(s.vision_only_ckpt, cfg)
 
 
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
-    """Calibration centroids per surface, then the traversals' decisions, each assigned to the
-    nearest centroid (full context and vision-only), with the switch latencies per visit."""
+    """Calibration centroids per natural class, then the traversals' decisions, each assigned to
+    the nearest centroid (full context and vision-only), with the switch latencies per visit;
+    then every method of ``study.methods`` on the held-out comparison courses."""
     from cart.eval.checkpoints import load_checkpoint
 
     s = cfg.study
+    classes = natural_classes(cfg)
     vis_dim = load_checkpoint(cfg.ckpt, cfg).fusion.out_dim
     base = int(s.seed_offset)
-    jobs = [(cfg, c, base + k, int(s.calibration_decisions), out) for c in CLASSES for k in range(s.calibration_runs)]
+    jobs = [(cfg, c, base + k, int(s.calibration_decisions), out) for c in classes for k in range(s.calibration_runs)]
     jobs += [(cfg, "paradox", base + 1000 + k, int(s.traversal_decisions), out) for k in range(s.traversals)]
-    runs = parallel_map(_drive, jobs, int(s.workers), "snow/grass runs", progress)
+    runs = parallel_map(_drive, jobs, int(s.workers), "calibration and traversal runs", progress)
     calib = [r for run in runs[:-int(s.traversals)] for r in run if r["physical"] == r["course"]]
     centroids = {}
     for part, sl in (("full", slice(None)), ("vision", slice(0, vis_dim))):
         centroids[part] = {c: np.mean([r["context"][sl] for r in calib if r["physical"] == c], axis=0)
-                           for c in CLASSES if any(r["physical"] == c for r in calib)}
+                           for c in classes if any(r["physical"] == c for r in calib)}
     if len(centroids["full"]) < 2:
         raise ConfigError("study.calibration_decisions: too short to reach both surfaces; raise it")
     dt = float(cfg.tss.decision_dt)
@@ -138,48 +214,100 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             for r, a in zip(rows, nearest(x[:, sl], centroids[part]), strict=True):
                 r[f"assign_{part}"] = a
         for r in rows:
-            r["tile"] = tile_type(r["visual"], r["physical"])
+            r["tile"] = tile_type(r["visual"], r["physical"], classes)
         for part in latencies:
             latencies[part] += switch_latencies(rows, f"assign_{part}", dt)
-    return {"traversals": traversals, "latencies": latencies}
+    compare_jobs = [(cfg, m, base + 2000 + k, int(s.traversal_decisions), out)
+                    for k in range(int(s.compare_trials)) for m in s.methods]
+    compared = parallel_map(_compare, compare_jobs, int(s.workers), "method comparison", progress)
+    by_method: dict[str, list[dict]] = {}
+    for (_, method, _, _, _), row in zip(compare_jobs, compared, strict=True):
+        by_method.setdefault(method, []).append(row)
+    return {"traversals": traversals, "latencies": latencies, "classes": classes, "compared": by_method}
+
+
+def _command_report(by_method: dict[str, list[dict]], dt: float) -> dict:
+    tables = {m: paradox.command_table(rows) for m, rows in by_method.items()}
+    out = {"oracle_commands": {k: v["command"] for k, v in tables.get("oracle", {}).items()},
+           "command_tables": tables,
+           "methods": {m: paradox.method_metrics(rows) for m, rows in by_method.items()}}
+    for method, key in (("cart", ""), ("vision_only", "_vision_only")):
+        if method not in by_method:
+            continue
+        lat = paradox.follow_latencies(by_method[method], paradox.natural_commands(tables[method]))
+        out[f"switch_fraction{key}"] = paradox.switch_fraction(lat)
+        got = [x for x in lat if np.isfinite(x)]
+        out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
+        out[f"paradox_visits{key}"] = len(lat)
+    return out
 
 
 def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
     s, dt = cfg.study, float(cfg.tss.decision_dt)
-    traversals, latencies = measured["traversals"], measured["latencies"]
+    traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
     write_csv(out / "decisions.csv", flat)
-    _plot(out / "assignment.png", traversals[0])
+    _plot(out / "assignment.png", traversals[0], classes)
     commands = [[tile, float(np.mean([r["alpha"] for r in flat if r["tile"] == tile])),
                  float(np.mean([r["dh"] for r in flat if r["tile"] == tile])),
                  sum(r["tile"] == tile for r in flat)]
-                for tile in ("snow", "grass", "paradox") if any(r["tile"] == tile for r in flat)]
+                for tile in (*classes, "paradox") if any(r["tile"] == tile for r in flat)]
     agree = {part: float(np.mean([r[f"assign_{part}"] == r["physical"] for r in flat if r["tile"] != "other"]))
              for part in latencies}
+    compared = _command_report(measured["compared"], dt) if measured["compared"] else {}
 
     def describe(v: list[float]) -> str:
         got = [x for x in v if np.isfinite(x)]
         return (f"switched in {len(got)} of {len(v)} paradox visits, after {np.mean(got):.1f} decisions "
                 f"({np.mean(got) * dt:.1f} s) on average" if got else f"never switched in {len(v)} paradox visits")
 
-    lines = ["# Snow over grass: the visual-texture paradox (paper Fig. 1)", "",
-             f"{cfg.robot.name}; centroids from {s.calibration_runs} runs per pure surface; {len(traversals)} "
-             f"traversals of the snow / grass / snow-looking-grass course; decisions every {dt} s.", "",
+    lines = [f"# The visual-texture paradox on {cfg.terrain.name} (paper Fig. 1)", "",
+             f"{cfg.robot.name}; centroids of {' and '.join(classes)} from {s.calibration_runs} runs per pure "
+             f"surface; {len(traversals)} traversals of the course; decisions every {dt} s.", "",
              f"- Full context S_hat: {describe(latencies['full'])}; nearest centroid = true physical class on "
-             f"{100 * agree['full']:.0f} % of snow/grass/paradox decisions.",
+             f"{100 * agree['full']:.0f} % of natural and paradox decisions.",
              f"- Vision-only c_t: {describe(latencies['vision'])}; agreement {100 * agree['vision']:.0f} %.", "",
-             "CART's commands per tile type:", "",
+             "CART's commands per tile type along the traversals:", "",
              *markdown_table(["tile", "mean alpha", "mean dh (m)", "decisions"], commands), ""]
-    (out / "summary.md").write_text("\n".join(lines))
+    if compared:
+        rows = [[m, surface, str(tuple(v["command"])), f"{100 * v['share']:.0f} %", f"{v['mean_alpha']:.2f}",
+                 f"{v['mean_dh']:+.3f}", v["decisions"]]
+                for m, table in compared["command_tables"].items() for surface, v in table.items()]
+        write_csv(out / "commands.csv", [dict(zip(["method", "surface", "command", "share", "mean_alpha", "mean_dh",
+                                                   "decisions"], r, strict=True)) for r in rows])
+        lines += [f"Held-out comparison courses ({s.compare_trials} per method): most frequent command per "
+                  "look/feel surface (the oracle's row is the best-command table):", "",
+                  *markdown_table(["method", "look/feel", "most frequent (alpha, dh)", "share", "mean alpha",
+                                   "mean dh", "decisions"], rows), "",
+                  *markdown_table(["method", "time (s)", "slip (m/s)", "fell", "success", "angular-rate var"],
+                                  [[m, f"{v['time']:.1f}", f"{v['slip']:.3f}", f"{v['fell']:.2f}",
+                                    f"{v['success']:.2f}", f"{v['angular_rate_var']:.3f}"]
+                                   for m, v in compared["methods"].items()]), ""]
+        for key in ("", "_vision_only"):
+            if f"switch_fraction{key}" in compared:
+                lines.append(f"- switch_fraction{key}: {compared[f'switch_fraction{key}']:.2f} of "
+                             f"{compared[f'paradox_visits{key}']} paradox visits followed the feel within 2 decisions")
+        first = {m: rows[0] for m, rows in measured["compared"].items()}
+        _plot_profiles(out / "command_profiles.png", first, dt, _surface_colours(cfg))
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
 
     def mean_finite(v: list[float]) -> float:
         got = [x for x in v if np.isfinite(x)]
         return float(np.mean(got)) * dt if got else float("nan")
 
-    return {"dir": str(out), "switch_s": {k: mean_finite(v) for k, v in latencies.items()},
-            "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
-            "paradox_visits": len(latencies["full"]), "agreement": agree}
+    result = {"dir": str(out), "terrain": str(cfg.terrain.name),
+              "command": "python -m cart.experiments.snow_grass " + " ".join(sys.argv[1:]),
+              "switch_s": {k: mean_finite(v) for k, v in latencies.items()},
+              "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
+              "paradox_visits": len(latencies["full"]), "agreement": agree,
+              **{k: v for k, v in compared.items() if k != "command_tables"}}
+    if s.results_json:
+        Path(s.results_json).write_text(json.dumps(json_safe(result), indent=1) + "\n")
+    return result
 
+
+def _surface_colours(cfg: DictConfig) -> dict[str, tuple]:
+    return {name: tuple(v.rgb) for name, v in cfg.surfaces.visual.items()}
 
 
 STUDY = Study("snow_grass", validate, run, report)

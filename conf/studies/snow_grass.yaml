@@ -1,6 +1,6 @@
 # @package _global_
 # Paper Fig. 1, the visual-texture paradox: a course of true snow, true grass and grass
-# that looks like snow. Context centroids of snow and grass from labelled runs; along a
+# that looks like snow (terrain=grass_ice: the reverse, grass that is ice underfoot). Context centroids of snow and grass from labelled runs; along a
 # traversal, which centroid the context is nearest to, and when it switches on the
 # paradox tile. python -m cart.experiments.snow_grass ckpt=<python train.py experiment=anymal_snow_grass>/model.pt
 # The shared study settings are conf/study.yaml; experiment=paper adds the paper's scale.
@@ -18,7 +18,12 @@ study:
   calibration_decisions: 25
   traversals: 3  # runs over the snow / grass / snow-looking-grass course
   traversal_decisions: 60  # 24 s: both paradox tiles (6-8 m and 12-14 m) at 0.6 m/s
-  seed_offset: 4000000
+  seed_offset: 4000000  # calibration +0.., traversals +1000.., comparison courses +2000..: none in training or eval sets
+  # the comparison on held-out paradox courses: each method drives the same compare_trials courses
+  methods: [nominal, cart, oracle]  # add vision_only with vision_only_ckpt (train.py ... ablation=no_proprio)
+  compare_trials: 3
+  vision_only_ckpt: null
+  results_json: null  # also write the JSON line here, e.g. benchmarks/results/paradox.json
   workers: 2
 hydra:
   job:

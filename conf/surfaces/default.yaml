@@ -11,6 +11,7 @@ visual:
   mud: {rgb: [0.36, 0.25, 0.15], speck_rgb: [0.25, 0.17, 0.10], speck_density: 0.3}
   concrete: {rgb: [0.68, 0.68, 0.66], speck_rgb: [0.58, 0.58, 0.56], speck_density: 0.15}
   mulch: {rgb: [0.45, 0.26, 0.14], speck_rgb: [0.62, 0.40, 0.22], speck_density: 0.45}
+  ice: {rgb: [0.72, 0.84, 0.92], speck_rgb: [0.86, 0.93, 0.98], speck_density: 0.2, reflectance: 0.3}
 physical:
   # friction: sliding coefficient. solref [timeconst, dampratio]: a larger timeconst is a
   # softer, deeper-sinking contact. Above ~0.012 s a 50 kg robot's sphere feet sink far
@@ -21,3 +22,6 @@ physical:
   mulch: {friction: 0.65, solref: [0.01, 1.0]}
   mud: {friction: 0.45, solref: [0.01, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}
   snow: {friction: 0.4, solref: [0.01, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}
+  # Glare ice: hard and slippery. On rough ground it spreads the oracle's choices (slower and
+  # lower commands become best at times), where on grass it holds (1.0, +0.04) (README).
+  ice: {friction: 0.1, solref: [0.008, 1.0]}

@@ -18,6 +18,7 @@ from cart.sim.instrumentation import TERRAIN_CONTACT
 from cart.sim.terrain.generators import GENERATORS
 
 _HFIELD_BASE = 0.2  # solid depth below each tile's lowest point (m)
+ORDERS = ("cycle", "random", "shuffle")
 
 
 @dataclass(frozen=True)
@@ -98,8 +99,28 @@ class TerrainCourse:
         return tile.visual, tile.physical
 
 
-def _pick(items: list, i: int, order: str, rng: np.random.Generator):
-    return items[i % len(items)] if order == "cycle" else items[int(rng.integers(len(items)))]
+def _picker(items: list, order: str, rng: np.random.Generator):
+    """Item for tile i: ``cycle`` in list order, ``random`` independently per tile, ``shuffle``
+    each pass through the list in a fresh random order (every item equally often, in an order
+    that varies with the seed)."""
+    deck: list = []
+
+    def pick(i: int):
+        if order == "cycle":
+            return items[i % len(items)]
+        if order == "random":
+            return items[int(rng.integers(len(items)))]
+        if not deck:
+            deck.extend(items[j] for j in rng.permutation(len(items)))
+        return deck.pop(0)
+
+    return pick
+
+
+def _disguise(surface: SurfacePair, surfaces: list[SurfacePair], rng: np.random.Generator) -> SurfacePair:
+    """The same feel under another look drawn from the course's surfaces (a paradox tile)."""
+    looks = sorted({s.visual for s in surfaces} - {surface.visual})
+    return SurfacePair(looks[int(rng.integers(len(looks)))], surface.physical) if looks else surface
 
 
 def build_course(cfg: TerrainConfig, difficulty: float, seed: int) -> TerrainCourse:
@@ -107,15 +128,21 @@ def build_course(cfg: TerrainConfig, difficulty: float, seed: int) -> TerrainCou
     for kind in cfg.kinds:
         if kind not in GENERATORS:
             raise ConfigError(f"terrain.kinds: unknown tile kind {kind!r}; allowed: {sorted(GENERATORS)}")
-    if cfg.order not in ("cycle", "random"):
-        raise ConfigError(f"terrain.order: {cfg.order!r}; allowed: cycle, random")
+    if cfg.order not in ORDERS:
+        raise ConfigError(f"terrain.order: {cfg.order!r}; allowed: {', '.join(ORDERS)}")
     rng = np.random.default_rng(seed)
     res = cfg.resolution
     ny = int(round(cfg.width / res)) + 1
     plan: list[tuple[str, float, SurfacePair]] = [("flat", cfg.start_length, cfg.start_surface)]
     surfaces = list(cfg.surfaces) or [cfg.start_surface]
+    pick_kind, pick_surface = _picker(list(cfg.kinds), cfg.order, rng), _picker(surfaces, cfg.order, rng)
     for i in range(cfg.num_tiles):
-        plan.append((_pick(cfg.kinds, i, cfg.order, rng), cfg.tile_length, _pick(surfaces, i, cfg.order, rng)))
+        kind, surface = pick_kind(i), pick_surface(i)
+        # Extra draws only when the options are on, so existing courses keep their rasters.
+        length = float(rng.uniform(*cfg.tile_length_range)) if cfg.tile_length_range else cfg.tile_length
+        if cfg.paradox_rate > 0 and rng.random() < cfg.paradox_rate:
+            surface = _disguise(surface, surfaces, rng)
+        plan.append((kind, length, surface))
     plan.append(("flat", cfg.finish_length, cfg.start_surface))
 
     columns: list[np.ndarray] = []
