@@ -39,6 +39,7 @@ def test_each_method_runs_an_episode(method):
     assert out["method"] == method and out["decisions"] == 3
     assert np.isfinite(out["cost"]) and out["time"] > 1.0 and out["distance"] > 0.0
     assert len(out["alpha_profile"]) == 3
+    assert out["surface_profile"] == ["concrete/concrete"] * 3  # the ground under the base: the start tile
     if method == "conservative":
         assert set(out["alpha_profile"]) == {0.6}
 

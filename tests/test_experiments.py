@@ -71,9 +71,24 @@ def test_blind_phase_compares_runs_and_embeddings(tmp_path, trained_checkpoint):
 
 
 def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_checkpoint):
-    course = ["terrain.start_length=0.6", "terrain.tile_length=1.0", "terrain.num_tiles=3"]
+    course = ["terrain.start_length=0.6", "terrain.tile_length_range=[1.0,1.0]", "terrain.num_tiles=3"]
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
-                          "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16"))
+                          "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
+                          "study.compare_trials=1", f"study.results_json={tmp_path / 'paradox.json'}"))
+    saved = json.loads((tmp_path / "paradox.json").read_text())
+    assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
+        "command"]
+    assert set(saved["methods"]) == {"nominal", "cart", "oracle"}
+    for metrics in saved["methods"].values():
+        assert {"time", "slip", "fell", "angular_rate_var"} <= set(metrics)
+    assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
+    assert 0.0 <= saved["switch_fraction"] <= 1.0 and saved["paradox_visits"] >= 1
+    assert (tmp_path / "out" / "command_profiles.png").stat().st_size > 0
+    for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),
+                     (["study.methods=[teleport]"], "study.methods")):
+        refused = study("snow_grass", tmp_path / "bad", f"ckpt={trained_checkpoint}", *bad)
+        assert refused.returncode != 0 and key in refused.stderr and "Traceback" not in refused.stderr
+        assert len(refused.stderr.strip().splitlines()) == 1
     decisions = rows(tmp_path / "out" / "decisions.csv")
     assert {"snow", "grass", "paradox"} <= {r["tile"] for r in decisions}
     assert {r["assign_vision"] for r in decisions} <= {"snow", "grass"}

@@ -11,13 +11,13 @@ defaults:
   - override /robot: anymal
   - override /terrain: snow_grass
 
-difficulty: 0.0
+difficulty: 0.3  # rough tiles of +-5 cm under the surfaces: on ice there the nominal command falls (README)
 study:
   name: snow_grass
   calibration_runs: 2  # runs per pure surface (true snow, true grass) for the centroids
   calibration_decisions: 25
   traversals: 3  # runs over the snow / grass / snow-looking-grass course
-  traversal_decisions: 60  # 24 s: both paradox tiles (6-8 m and 12-14 m) at 0.6 m/s
+  traversal_decisions: 70  # 28 s: the whole 14-18 m course at 0.6 m/s
   seed_offset: 4000000  # calibration +0.., traversals +1000.., comparison courses +2000..: none in training or eval sets
   # the comparison on held-out paradox courses: each method drives the same compare_trials courses
   methods: [nominal, cart, oracle]  # add vision_only with vision_only_ckpt (train.py ... ablation=no_proprio)
