@@ -238,6 +238,7 @@ def _command_report(by_method: dict[str, list[dict]], dt: float) -> dict:
         out[f"switch_fraction{key}"] = paradox.switch_fraction(lat)
         got = [x for x in lat if np.isfinite(x)]
         out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
+        out[f"followed_visits{key}"] = len(got)  # visits whose command followed the feel at all
         out[f"paradox_visits{key}"] = len(lat)
     return out
 
