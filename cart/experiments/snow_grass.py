@@ -301,7 +301,9 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "switch_s": {k: mean_finite(v) for k, v in latencies.items()},
               "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
               "paradox_visits": len(latencies["full"]), "agreement": agree,
-              **{k: v for k, v in compared.items() if k != "command_tables"}}
+              **{k: v for k, v in compared.items() if k != "command_tables"},
+              "oracle_table": compared.get("command_tables", {}).get("oracle", {}),
+              "cart_table": compared.get("command_tables", {}).get("cart", {})}
     if s.results_json:
         Path(s.results_json).write_text(json.dumps(json_safe(result), indent=1) + "\n")
     return result

@@ -1,0 +1,71 @@
+"""Both directions of the visual-texture paradox in one file: benchmarks/results/paradox.json.
+
+Runs ``python -m cart.experiments.snow_grass`` on ``terrain=snow_grass`` (looks dangerous,
+is safe) and ``terrain=grass_ice`` (looks safe, is dangerous) with the same models and
+settings, then writes their JSON lines under ``directions`` and, at the top, the keys pooled
+over both: ``oracle_commands`` (per "visual/physical" surface, the oracle's most frequent
+(alpha, dh); the surface both courses share keeps the one with more decisions),
+``switch_fraction`` / ``switch_fraction_vision_only`` and ``switch_latency_s`` (weighted by
+paradox visits), and ``methods`` (per method, the mean over both directions' courses).
+
+    python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [study overrides ...]
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "benchmarks" / "results" / "paradox.json"
+DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "grass_ice": "looks safe, is dangerous"}
+
+
+def _weighted(directions: dict, key: str, weight: str) -> float | None:
+    pairs = [(d[key], d[weight]) for d in directions.values() if d.get(key) is not None and d.get(weight)]
+    total = sum(w for _, w in pairs)
+    return sum(v * w for v, w in pairs) / total if total else None
+
+
+def pooled(directions: dict) -> dict:
+    """The top-level keys of paradox.json from the per-direction study results."""
+    oracle: dict[str, list] = {}
+    decisions: dict[str, int] = {}
+    for d in directions.values():
+        for surface, row in d.get("oracle_table", {}).items():
+            if row["decisions"] > decisions.get(surface, -1):
+                oracle[surface], decisions[surface] = row["command"], row["decisions"]
+    methods: dict[str, dict] = {}
+    for name in {m for d in directions.values() for m in d["methods"]}:
+        rows = [d["methods"][name] for d in directions.values() if name in d["methods"]]
+        methods[name] = {k: sum(r[k] for r in rows) / len(rows) for k in rows[0]}
+    return {"oracle_commands": oracle,
+            "switch_fraction": _weighted(directions, "switch_fraction", "paradox_visits"),
+            "switch_fraction_vision_only": _weighted(directions, "switch_fraction_vision_only",
+                                                     "paradox_visits_vision_only"),
+            "switch_latency_s": _weighted(directions, "switch_latency_s", "followed_visits"),
+            "methods": methods}
+
+
+def main() -> None:
+    overrides = sys.argv[1:]
+    directions = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for terrain in DIRECTIONS:
+            out = Path(tmp) / f"{terrain}.json"
+            run = subprocess.run([sys.executable, "-m", "cart.experiments.snow_grass", f"terrain={terrain}",
+                                  *overrides, f"study.results_json={out}"], cwd=ROOT)
+            if run.returncode != 0:
+                sys.exit(run.returncode)
+            directions[terrain] = {"direction": DIRECTIONS[terrain], **json.loads(out.read_text())}
+    result = {"command": " ".join(["python", "benchmarks/paradox.py", *overrides]), **pooled(directions),
+              "directions": directions}
+    OUT.write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps({k: result[k] for k in ("switch_fraction", "switch_fraction_vision_only", "switch_latency_s")}))
+
+
+if __name__ == "__main__":
+    main()
