@@ -83,6 +83,8 @@ def test_command_table_and_switch_latency_on_a_hand_example():
     latencies = paradox.follow_latencies([row], reference)
     assert latencies[0] == 2.0 and math.isnan(latencies[1])  # switched after 2; the second visit never
     assert paradox.switch_fraction(latencies) == 0.5
+    same = {"grass": (1.0, 0.04), "ice": (1.0, 0.04)}  # one command on both classes: nothing to follow
+    assert paradox.follow_latencies([row], same) == [] and math.isnan(paradox.switch_fraction([]))
     assert paradox.switch_fraction([3.0]) == 0.0
     m = paradox.method_metrics([{**row, "time": 10.0, "slip": 2.0, "fell": True, "success": False,
                                  "angular_rate_var": 0.3},

@@ -44,7 +44,9 @@ def command_table(rows: list[dict]) -> dict[str, dict]:
 def follow_latencies(rows: list[dict], reference: dict[str, Command]) -> list[float]:
     """Per paradox-tile visit: decisions from the first one on the tile until the command is
     ``reference[physical]`` (the method's own command on true tiles of that feel); NaN if it
-    never is while on the tile."""
+    never is while on the tile. Only visits where that command differs from
+    ``reference[visual]`` count: where a method commands the same on both classes, following
+    the feel cannot be told from following the look."""
     out = []
     for row in rows:
         seq = decisions(row)
@@ -57,7 +59,11 @@ def follow_latencies(rows: list[dict], reference: dict[str, Command]) -> list[fl
             j = i
             while j < len(seq) and seq[j][0] == surface:
                 j += 1
-            want = reference.get(surface.split("/")[1])
+            visual, physical = surface.split("/")
+            want = reference.get(physical)
+            if want is None or reference.get(visual) == want:
+                i = j
+                continue
             hits = [k - i for k in range(i, j) if want is not None and seq[k][1] == tuple(want)]
             out.append(float(hits[0]) if hits else float("nan"))
             i = j

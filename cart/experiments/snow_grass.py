@@ -239,7 +239,9 @@ def _command_report(by_method: dict[str, list[dict]], dt: float) -> dict:
         got = [x for x in lat if np.isfinite(x)]
         out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
         out[f"followed_visits{key}"] = len(got)  # visits whose command followed the feel at all
+        # visits where the method's commands on the two true classes differ (the others cannot tell)
         out[f"paradox_visits{key}"] = len(lat)
+        out[f"natural_commands{key}"] = {k: list(v) for k, v in paradox.natural_commands(tables[method]).items()}
     return out
 
 
