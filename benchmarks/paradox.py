@@ -43,9 +43,9 @@ def pooled(directions: dict) -> dict:
         rows = [d["methods"][name] for d in directions.values() if name in d["methods"]]
         methods[name] = {k: sum(r[k] for r in rows) / len(rows) for k in rows[0]}
     return {"oracle_commands": oracle,
-            "switch_fraction": _weighted(directions, "switch_fraction", "paradox_visits"),
+            "switch_fraction": _weighted(directions, "switch_fraction", "switch_visits"),
             "switch_fraction_vision_only": _weighted(directions, "switch_fraction_vision_only",
-                                                     "paradox_visits_vision_only"),
+                                                     "switch_visits_vision_only"),
             "switch_latency_s": _weighted(directions, "switch_latency_s", "followed_visits"),
             "methods": methods}
 

@@ -84,7 +84,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
     # null when the model commands the same on both true classes (nothing to follow)
     assert saved["switch_fraction"] is None or 0.0 <= saved["switch_fraction"] <= 1.0
-    assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass"}
+    assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass", "concrete"}
     assert (tmp_path / "out" / "command_profiles.png").stat().st_size > 0
     for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),
                      (["study.methods=[teleport]"], "study.methods")):

@@ -140,9 +140,10 @@ def test_bootstrap_ci_by_hand():
 def test_switch_latency_by_hand():
     tiles = ["snow", "paradox", "paradox", "paradox", "grass", "paradox", "paradox", "snow"]
     says = ["snow", "snow", "snow", "grass", "grass", "snow", "snow", "snow"]
-    rows = [{"tile": t, "nearest": s} for t, s in zip(tiles, says, strict=True)]
+    rows = [{"tile": t, "nearest": s, "physical": "grass" if t == "paradox" else t}
+            for t, s in zip(tiles, says, strict=True)]
     out = switch_latencies(rows, "nearest", dt=0.4)
     assert out[0] == 2.0  # first visit: grass on its third decision
     assert math.isnan(out[1])  # second visit: never within the tile
-    first = [{"tile": "paradox", "nearest": "grass"}]
+    first = [{"tile": "paradox", "nearest": "grass", "physical": "grass"}]
     assert switch_latencies(first, "nearest", 0.4) == [0.0]

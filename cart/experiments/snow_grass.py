@@ -240,7 +240,7 @@ def _command_report(by_method: dict[str, list[dict]], dt: float) -> dict:
         out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
         out[f"followed_visits{key}"] = len(got)  # visits whose command followed the feel at all
         # visits where the method's commands on the two true classes differ (the others cannot tell)
-        out[f"paradox_visits{key}"] = len(lat)
+        out[f"switch_visits{key}"] = len(lat)
         out[f"natural_commands{key}"] = {k: list(v) for k, v in paradox.natural_commands(tables[method]).items()}
     return out
 
@@ -289,7 +289,8 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
         for key in ("", "_vision_only"):
             if f"switch_fraction{key}" in compared:
                 lines.append(f"- switch_fraction{key}: {compared[f'switch_fraction{key}']:.2f} of "
-                             f"{compared[f'paradox_visits{key}']} paradox visits followed the feel within 2 decisions")
+                             f"{compared[f'switch_visits{key}']} paradox visits (those where its commands on "
+                             "the two true classes differ) followed the feel within 2 decisions")
         first = {m: rows[0] for m, rows in measured["compared"].items()}
         _plot_profiles(out / "command_profiles.png", first, dt, _surface_colours(cfg))
     (out / "summary.md").write_text("\n".join(lines) + "\n")
