@@ -37,7 +37,9 @@ METRICS = ("fell", "success", "time", "distance", "angular_rate_var", "slip", "c
 
 
 def world(ckpt: Path, *extra: str):
-    return compose("evaluate", *SMALL[:3], "robot=anymal", "terrain=snow_grass", f"ckpt={ckpt}", *extra)
+    # flat tiles: the depth-scan test compares cells seen by the camera with the true scan
+    return compose("evaluate", *SMALL[:3], "robot=anymal", "terrain=snow_grass", "terrain.kinds=[flat]",
+                   f"ckpt={ckpt}", *extra)
 
 
 def cart_trial(cfg, record_to: Path | None = None, seed: int = 5) -> dict:

@@ -140,13 +140,14 @@ def _plot_profiles(path: Path, rows: dict[str, dict], dt: float, surface_colour:
     """One held-out course: the surface strip (look above, feel below) under each method's command."""
     fig = Figure(figsize=(9, 1.2 + 1.1 * len(rows)))
     axes = fig.subplots(len(rows) + 1, 1, sharex=True, squeeze=False)[:, 0]
-    first = next(iter(rows.values()))
-    for i, surface in enumerate(first["surface_profile"]):
+    longest = max(rows.values(), key=lambda r: len(r["surface_profile"]))  # a fall ends the others' strips early
+    for i, surface in enumerate(longest["surface_profile"]):
         visual, physical = surface.split("/")
         axes[0].axvspan(i * dt, (i + 1) * dt, 0.5, 1.0, color=surface_colour[visual], lw=0)
         axes[0].axvspan(i * dt, (i + 1) * dt, 0.0, 0.5, color=surface_colour[physical], lw=0)
     axes[0].set_yticks([0.25, 0.75], ["feel", "look"])
-    axes[0].set_title("course: look (top) and feel (bottom) under the base at each decision", fontsize=8)
+    axes[0].set_title("course: look (top) and feel (bottom) under the base at each decision; a line that "
+                      "stops early fell", fontsize=8)
     for ax, (method, row) in zip(axes[1:], rows.items(), strict=True):
         t = np.arange(len(row["alpha_profile"])) * dt
         ax.step(t, row["alpha_profile"], where="post", label="alpha")
