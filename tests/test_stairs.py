@@ -48,7 +48,7 @@ def test_footholds_move_off_step_edges(sim_factory):
     one = np.ones((1, 1))
     for offset in (-0.08, -0.02, 0.02, 0.08):  # footholds just before and just past the riser
         hold_x = np.full((1, 4), 0.3 + offset)
-        shifted = hold_x + ctl._edge_shift(base, one, 0 * one, hold_x, np.zeros((1, 4)))
+        shifted = hold_x + ctl._edge_shift(base, one, 0 * one, hold_x, np.zeros((1, 4)), np.ones((1, 4), dtype=bool))
         for leg in range(4):
             probe = base[0, 0] + shifted[0, leg] + ctl._edge_probe[leg]
             heights = course.height_at(probe, np.zeros_like(probe))

@@ -115,6 +115,10 @@ class SurfaceLibrary:
     visual: dict[str, VisualClass] = field(default_factory=dict)
     physical: dict[str, PhysicalClass] = field(default_factory=dict)
 
+    def visual_rgb(self) -> dict[str, tuple]:
+        """Visual class name -> its base colour (recordings and plots draw tiles in it)."""
+        return {name: tuple(v.rgb) for name, v in self.visual.items()}
+
 
 @dataclass
 class GeneratorRanges:

@@ -64,7 +64,7 @@ def follow_latencies(rows: list[dict], reference: dict[str, Command]) -> list[fl
             if want is None or reference.get(visual) == want:
                 i = j
                 continue
-            hits = [k - i for k in range(i, j) if want is not None and seq[k][1] == tuple(want)]
+            hits = [k - i for k in range(i, j) if seq[k][1] == want]
             out.append(float(hits[0]) if hits else float("nan"))
             i = j
     return out

@@ -235,14 +235,15 @@ def _command_report(by_method: dict[str, list[dict]], dt: float) -> dict:
     for method, key in (("cart", ""), ("vision_only", "_vision_only")):
         if method not in by_method:
             continue
-        lat = paradox.follow_latencies(by_method[method], paradox.natural_commands(tables[method]))
+        natural = paradox.natural_commands(tables[method])
+        lat = paradox.follow_latencies(by_method[method], natural)
         out[f"switch_fraction{key}"] = paradox.switch_fraction(lat)
         got = [x for x in lat if np.isfinite(x)]
         out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
         out[f"followed_visits{key}"] = len(got)  # visits whose command followed the feel at all
         # visits where the method's commands on the two true classes differ (the others cannot tell)
         out[f"switch_visits{key}"] = len(lat)
-        out[f"natural_commands{key}"] = {k: list(v) for k, v in paradox.natural_commands(tables[method]).items()}
+        out[f"natural_commands{key}"] = {k: list(v) for k, v in natural.items()}
     return out
 
 
@@ -293,7 +294,8 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                              f"{compared[f'switch_visits{key}']} paradox visits (those where its commands on "
                              "the two true classes differ) followed the feel within 2 decisions")
         first = {m: rows[0] for m, rows in measured["compared"].items()}
-        _plot_profiles(out / "command_profiles.png", first, dt, _surface_colours(cfg))
+        # a feel is drawn in the colour of the look of the same name (each physical class has one)
+        _plot_profiles(out / "command_profiles.png", first, dt, OmegaConf.to_object(cfg.surfaces).visual_rgb())
     (out / "summary.md").write_text("\n".join(lines) + "\n")
 
     def mean_finite(v: list[float]) -> float:
@@ -312,9 +314,6 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
         Path(s.results_json).write_text(json.dumps(json_safe(result), indent=1) + "\n")
     return result
 
-
-def _surface_colours(cfg: DictConfig) -> dict[str, tuple]:
-    return {name: tuple(v.rgb) for name, v in cfg.surfaces.visual.items()}
 
 
 STUDY = Study("snow_grass", validate, run, report)

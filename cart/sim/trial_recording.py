@@ -33,8 +33,7 @@ def recording_path(kind: str, directory: Path, name: str) -> Path | None:
 def recorder_from_config(cfg: DictConfig, path: Path, task: TraversalTask, physics,
                          candidates: np.ndarray) -> TrialRecorder:
     """A :class:`TrialRecorder` whose terrain is drawn in the config's visual-class colours."""
-    visual_rgb = {k: tuple(v.rgb) for k, v in OmegaConf.to_object(cfg.surfaces).visual.items()}
-    return TrialRecorder(path, task, physics, candidates, visual_rgb)
+    return TrialRecorder(path, task, physics, candidates, OmegaConf.to_object(cfg.surfaces).visual_rgb())
 
 
 def make_sink(path: Path) -> TrialSink:

@@ -37,6 +37,15 @@ _GRAVITY = 9.81
 
 # A height map: world (x, y) arrays -> ground heights of the same shape (the course raster).
 HeightMap = Callable[[np.ndarray, np.ndarray], np.ndarray]
+# Fore-aft foothold shifts tried off a step edge, smallest first: 0, -2.5, +2.5, ... +-17.5 cm.
+_EDGE_SHIFTS = np.arange(-7, 8)[np.argsort(np.abs(np.arange(-7, 8)), kind="stable")] * 0.025
+
+
+def _world_xy(bx: np.ndarray, by: np.ndarray, c: np.ndarray, s: np.ndarray, x: np.ndarray,
+              y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World x, y of yaw-frame offsets (x, y) from a base at (bx, by) with heading (cos c, sin s);
+    every argument broadcast to the offsets' shape."""
+    return bx + c * x - s * y, by + s * x + c * y
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:
@@ -238,7 +247,7 @@ class TrotController:
         hold_y = np.minimum(np.maximum(hold_y, self._step_lo[:, 1]), self._step_hi[:, 1])
         terrain = cfg.terrain_aware and self.height_map is not None
         if terrain:
-            hold_x = np.minimum(np.maximum(hold_x + self._edge_shift(inp.base, cy, sy, hold_x, hold_y),
+            hold_x = np.minimum(np.maximum(hold_x + self._edge_shift(inp.base, cy, sy, hold_x, hold_y, swing),
                                            self._step_lo[:, 0]), self._step_hi[:, 0])
         # Feet travel forward only while high (20-80 % of swing) so they do not trip on bumps.
         blend = _smoothstep((s_swing - 0.2) / 0.6)
@@ -296,27 +305,27 @@ class TrotController:
         st.tick += 1
         return q_des.reshape(-1, 12)
 
-    def _world_xy(self, base: np.ndarray, cy: np.ndarray, sy: np.ndarray, x: np.ndarray,
-                  y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Yaw-frame offsets (N, ...) from the base to world x, y."""
-        return base[:, :1] + cy * x - sy * y, base[:, 1:2] + sy * x + cy * y
-
     def _edge_shift(self, base: np.ndarray, cy: np.ndarray, sy: np.ndarray, hold_x: np.ndarray,
-                    hold_y: np.ndarray) -> np.ndarray:
-        """Fore-aft foothold shifts (N, 4) off step edges: the smallest candidate shift whose
-        ground stays within ``edge_tolerance`` of the foothold's over the leg's margins.
-        A blind trot stood a hind foot just before a riser and a front foot just past one's
-        nose, and the shank caught the edge (measured on stairs), so the margin is wider on
-        the side the knee points to."""
-        shifts = np.arange(-7, 8)[np.argsort(np.abs(np.arange(-7, 8)), kind="stable")] * 0.025  # 0, -, +, ...
-        along = hold_x[..., None, None] + shifts[:, None] + self._edge_probe[:, None, :]  # (N, 4, S, P)
-        wx, wy = self._world_xy(base, cy[..., None, None], sy[..., None, None], along,
-                                np.broadcast_to(hold_y[..., None, None], along.shape))
+                    hold_y: np.ndarray, swing: np.ndarray) -> np.ndarray:
+        """Fore-aft foothold shifts (N, 4) off step edges for the swing feet (stance feet do not
+        use their foothold; 0 there): the smallest candidate shift whose ground stays within
+        ``edge_tolerance`` of the foothold's over the leg's margins. A blind trot stood a hind
+        foot just before a riser and a front foot just past one's nose, and the shank caught
+        the edge (measured on stairs), so the margin is wider on the side the knee points to."""
+        out = np.zeros_like(hold_x)
+        n, leg = np.nonzero(swing)
+        if n.size == 0:
+            return out
+        along = hold_x[n, leg][:, None, None] + _EDGE_SHIFTS[:, None] + self._edge_probe[leg][:, None, :]  # (M, S, P)
+        c, s = cy[n, 0][:, None, None], sy[n, 0][:, None, None]
+        wx, wy = _world_xy(base[n, 0][:, None, None], base[n, 1][:, None, None], c, s, along,
+                           hold_y[n, leg][:, None, None])
         h = self.height_map(wx, wy)
         centre = self._edge_probe.shape[-1] // 2
-        uneven = np.abs(h - h[..., centre:centre + 1]).max(axis=-1) > self.cfg.edge_tolerance  # (N, 4, S)
+        uneven = np.abs(h - h[..., centre:centre + 1]).max(axis=-1) > self.cfg.edge_tolerance  # (M, S)
         first_even = np.argmin(uneven, axis=-1)  # the first False; 0 when all are uneven
-        return np.where(uneven.all(axis=-1), 0.0, shifts[first_even])
+        out[n, leg] = np.where(uneven.all(axis=-1), 0.0, _EDGE_SHIFTS[first_even])
+        return out
 
     def _raster_ground(self, st: TrotState, base: np.ndarray, feet: np.ndarray, cy: np.ndarray,
                        sy: np.ndarray, hold_x: np.ndarray, hold_y: np.ndarray, blend: np.ndarray, swing: np.ndarray,
@@ -330,7 +339,7 @@ class TrotController:
         # not carry the foot's ground over a riser with it (measured: feet lifted, it fell).
         here = self.height_map(feet[..., 0], feet[..., 1])
         st.lift_ground[lifting] = here[lifting]
-        hx, hy = self._world_xy(base, cy, sy, hold_x, hold_y)
+        hx, hy = _world_xy(base[:, :1], base[:, 1:2], cy, sy, hold_x, hold_y)
         landing = self.height_map(hx, hy)
         ground = np.where(swing, st.lift_ground + (landing - st.lift_ground) * blend, here)
         return ground - ground.mean(axis=1, keepdims=True)
@@ -344,7 +353,7 @@ class TrotController:
         t = np.linspace(0.0, 1.0, 5)
         px = tx[..., None] + (hold_x - tx)[..., None] * t
         py = ty[..., None] + (hold_y - ty)[..., None] * t
-        wx, wy = self._world_xy(base, cy[..., None], sy[..., None], px, py)
+        wx, wy = _world_xy(base[:, :1, None], base[:, 1:2, None], cy[..., None], sy[..., None], px, py)
         highest = self.height_map(wx, wy).max(axis=-1)
         bottom = base[:, 2:3] + z_planned - r  # the foot's lowest point if it followed the plan
         envelope = _smoothstep(np.minimum(s_swing, 1.0 - s_swing) / 0.3)
