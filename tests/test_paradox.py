@@ -7,6 +7,7 @@ import math
 from collections import Counter
 
 import mujoco
+import numpy as np
 import pytest
 from conftest import compose, compose_walk
 from omegaconf import OmegaConf
@@ -60,6 +61,8 @@ def test_grass_looking_ice_renders_grass_and_has_ice_friction(sim_factory):
     for i, tile in enumerate(course.tiles):
         geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"tile{i}")
         assert m.geom_friction[geom][0] == pytest.approx(cfg.physical[tile.physical].friction)
+        np.testing.assert_allclose(m.geom_solref[geom], cfg.physical[tile.physical].solref)  # softness
+        np.testing.assert_allclose(m.geom_solimp[geom], cfg.physical[tile.physical].solimp)
         assert int(m.geom_matid[geom]) == mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_MATERIAL, f"visual_{tile.visual}")
     assert ("grass", "ice") in _surfaces(course)
 
