@@ -21,7 +21,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "paradox.json"
-DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "grass_ice": "looks safe, is dangerous"}
+DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "grass_ice": "looks safe, is dangerous",
+              "grass_rubble": "looks safe, is dangerous (hidden stones)"}
 
 
 def _weighted(directions: dict, key: str, weight: str) -> float | None:

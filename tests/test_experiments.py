@@ -82,6 +82,9 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     for metrics in saved["methods"].values():
         assert {"time", "slip", "fell", "angular_rate_var"} <= set(metrics)
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
+    assert set(saved["oracle_best_commands"]) == set(saved["oracle_commands"])  # expected-cost bests, same surfaces
+    assert all(len(v["costs"]) == 12 for v in saved["oracle_expected_cost_table"].values())  # every constant command
+    assert isinstance(saved["best_command_contrasts"], list)
     # null when the model commands the same on both true classes (nothing to follow)
     assert saved["switch_fraction"] is None or 0.0 <= saved["switch_fraction"] <= 1.0
     assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass", "concrete"}

@@ -10,8 +10,9 @@ import mujoco
 import numpy as np
 import pytest
 from conftest import compose, compose_walk
-from omegaconf import OmegaConf
+from omegaconf import OmegaConf, open_dict
 
+from cart.config.schema import PhysicalClass
 from cart.data.generation import dataset_spec, spec_hash
 from cart.experiments import paradox
 from cart.sim.terrain.course import build_course
@@ -40,7 +41,7 @@ def test_paradox_courses_vary_with_the_seed_and_hold_every_surface_equally(terra
 def test_paradox_rate_disguises_tiles_and_enters_the_dataset_hash():
     always = _course("terrain=paradox_train", "terrain.paradox_rate=1.0")
     assert all(v != p for v, p in _surfaces(always))  # every tile under another look
-    assert {p for _, p in _surfaces(always)} <= {"snow", "grass", "ice"}
+    assert {p for _, p in _surfaces(always)} <= {"snow", "grass", "ice", "rubble"}
     never = _course("terrain=paradox_train", "terrain.paradox_rate=0.0")
     assert all(v == p for v, p in _surfaces(never))
 
@@ -94,3 +95,98 @@ def test_command_table_and_switch_latency_on_a_hand_example():
                                 {**row, "time": 20.0, "slip": 2.0, "fell": False, "success": True,
                                  "angular_rate_var": 0.1}])
     assert m == pytest.approx({"time": 15.0, "slip": 0.15, "fell": 0.5, "success": 0.5, "angular_rate_var": 0.2})
+
+
+def test_expected_cost_table_and_contrasts_on_a_hand_example():
+    library = build_library(OmegaConf.to_object(compose("train").tss))
+    constants = paradox.constant_commands(library.sequences)
+    assert len(constants) == 12 and (1.0, 0.04) in constants and (0.6, 0.0) in constants
+    fast, slow = constants[(1.0, 0.04)], constants[(0.6, 0.0)]
+
+    def costs(cheap: int, gap: float) -> list[float]:
+        c = np.full(library.size, 1.0)
+        c[fast], c[slow] = 0.5, 0.5
+        c[cheap] -= gap
+        return c.tolist()
+
+    # fast is a little better most of the time on grass-looking rubble, slow saves a fall once
+    trials = [{"surface_profile": ["grass/grass", "grass/rubble", "grass/rubble", "grass/rubble"],
+               "candidate_costs": [costs(fast, 0.1), costs(fast, 0.01), costs(fast, 0.01), costs(slow, 2.0 + i)]}
+              for i in range(4)]
+    table = paradox.expected_cost_table(trials, library.sequences)
+    assert table["grass/grass"]["command"] == [1.0, 0.04] and table["grass/rubble"]["command"] == [0.6, 0.0]
+    assert table["grass/rubble"]["decisions"] == 12 and len(table["grass/rubble"]["costs"]) == 12
+    assert paradox.command_table([{**t, "alpha_profile": [1.0, 1.0, 1.0, 0.6], "dh_profile": [0.04, 0.04, 0.04, 0.0]}
+                                  for t in trials])["grass/rubble"]["command"] == [1.0, 0.04]  # the mode misses it
+    (contrast,) = paradox.best_command_contrasts(trials, library.sequences, table, np.random.default_rng(0))
+    assert contrast["surfaces"] == ["grass/grass", "grass/rubble"]
+    lo, hi = contrast["ci95"]["grass/rubble"]
+    assert hi < 0  # slow beats fast there beyond the trials' spread
+    assert contrast["ci95"]["grass/grass"] == pytest.approx([-0.1, -0.1])
+
+
+def test_hidden_relief_is_felt_but_not_seen(sim_factory):
+    sim = sim_factory("terrain=grass_rubble")
+    m, course = sim.model, sim.world.course
+    kinds = {(t.visual, t.physical) for t in course.tiles[1:-1]}
+    assert kinds == {("grass", "grass"), ("rubble", "rubble"), ("grass", "rubble")}
+    relief = sim.cfg.surfaces.physical.rubble.relief
+    for i, tile in enumerate(course.tiles):
+        cols = slice(tile.col0, tile.col1 + 1)
+        seen, felt = np.ptp(course.heights[:, cols]), np.ptp(course.contact_heights[:, cols])
+        geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"tile{i}")
+        look = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"tile{i}_look")
+        field = m.geom_dataid[geom]
+        hfield = m.hfield_data[m.hfield_adr[field]:m.hfield_adr[field] + m.hfield_nrow[field] * m.hfield_ncol[field]]
+        assert m.geom_conaffinity[geom] == 1  # the touched ground of every tile is in contact
+        if tile.physical == "rubble":
+            assert relief <= felt <= 2 * relief and np.ptp(hfield) > 0.5  # the stones are in the touched ground
+        if (tile.visual, tile.physical) == ("grass", "rubble"):
+            assert seen == 0 and look >= 0  # flat to the camera and the height scan
+            assert m.geom_group[geom] == 3 and m.geom_contype[look] == m.geom_conaffinity[look] == 0
+            assert int(m.geom_matid[look]) == mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_MATERIAL, "visual_grass")
+            x = 0.5 * (tile.x0 + tile.x1)
+            ys = np.linspace(-0.3, 0.3, 7)
+            assert np.ptp(course.height_at(np.full(7, x), ys)) == 0 and np.ptp(course.ground_at(np.full(7, x), ys)) > 0
+        else:
+            assert look == -1 and m.geom_group[geom] == 0 and seen == pytest.approx(felt)  # true rubble shows it
+
+
+def test_hidden_relief_renders_like_flat_ground(sim_factory):
+    """Over grass-looking rubble the camera sees the same depth as over the same course without
+    stones; over true rubble, where the stones are shown, it does not."""
+    def depth(relief: float, surface: tuple[str, str]) -> np.ndarray:
+        sim = sim_factory("terrain=grass_rubble", f"surfaces.physical.rubble.relief={relief}")
+        tile = next(t for t in sim.world.course.tiles if (t.visual, t.physical) == surface)
+        with mujoco.Renderer(sim.model, 48, 64) as renderer:
+            cam = mujoco.MjvCamera()
+            cam.lookat[:] = [0.5 * (tile.x0 + tile.x1), 0.0, 0.0]
+            cam.distance, cam.elevation, cam.azimuth = 0.6, -89.0, 90.0
+            renderer.enable_depth_rendering()
+            renderer.update_scene(sim.data, camera=cam)
+            return renderer.render().copy()
+
+    np.testing.assert_allclose(depth(0.1, ("grass", "rubble")), depth(0.0, ("grass", "rubble")), atol=1e-5)
+    assert np.abs(depth(0.1, ("rubble", "rubble")) - depth(0.0, ("rubble", "rubble"))).max() > 0.02
+
+
+def test_relief_out_of_range_is_one_clear_error(sim_factory):
+    with pytest.raises(Exception, match=r"surfaces.physical.rubble.relief=0.5: must be in \[0, 0.2\]"):
+        sim_factory("terrain=grass_rubble", "surfaces.physical.rubble.relief=0.5")
+
+
+def test_dataset_hash_holds_only_the_surfaces_the_course_uses():
+    def spec(*overrides: str) -> dict:
+        train = compose("train", *overrides)
+        return dataset_spec(train, build_library(OmegaConf.to_object(train.tss)))
+
+    rough = spec("terrain=rough")
+    assert set(rough["surfaces"]["physical"]) == {"concrete"} | {p.physical for p in compose("train").terrain.surfaces}
+    assert all("relief" not in v for v in rough["surfaces"]["physical"].values())  # unset: out of the hash
+    more = compose("train", "terrain=rough")
+    with open_dict(more):
+        more.surfaces.physical["lava"] = PhysicalClass(friction=0.3)  # a class the course does not use
+    assert spec_hash(dataset_spec(more, build_library(OmegaConf.to_object(more.tss)))) == spec_hash(rough)
+    assert spec("terrain=grass_rubble")["surfaces"]["physical"]["rubble"]["relief"] == 0.1
+    assert spec_hash(spec("terrain=grass_rubble")) != spec_hash(spec("terrain=grass_rubble",
+                                                                      "surfaces.physical.rubble.relief=0.12"))

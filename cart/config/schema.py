@@ -97,11 +97,14 @@ class VisualClass:
 
 @dataclass
 class PhysicalClass:
-    """How a surface behaves on contact: friction and softness (MuJoCo solref/solimp)."""
+    """How a surface behaves on contact: friction and softness (MuJoCo solref/solimp), and
+    relief: bumps of +-relief m in the ground under it (stones, roots), seen only where the
+    tile looks like this class; under another look they are felt, not seen."""
 
     friction: float = MISSING
     solref: list[float] = field(default_factory=lambda: [0.02, 1.0])
     solimp: list[float] = field(default_factory=lambda: [0.9, 0.95, 0.001, 0.5, 2.0])
+    relief: float = 0.0
 
 
 @dataclass

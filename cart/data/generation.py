@@ -58,6 +58,21 @@ def _terrain_spec(cfg: DictConfig) -> dict:
     return terrain
 
 
+def _surfaces_spec(cfg: DictConfig) -> dict:
+    """The surface classes the course uses (no other can change its bytes, so adding a class
+    to the library moves no hash), with ``relief`` only where it is set."""
+    pairs = [cfg.terrain.start_surface, *cfg.terrain.surfaces]
+    surfaces = _container(cfg.surfaces)
+    visual = {p.visual for p in pairs}
+    physical = {p.physical for p in pairs}
+    out = {"visual": {k: v for k, v in surfaces["visual"].items() if k in visual},
+           "physical": {k: v for k, v in surfaces["physical"].items() if k in physical}}
+    for values in out["physical"].values():
+        if not values.get("relief"):
+            values.pop("relief", None)
+    return out
+
+
 def _controller_spec(cfg: DictConfig) -> dict:
     controller = _container(cfg.controller)
     if "terrain_aware" in controller and not controller["terrain_aware"]:  # the blind trot, bit for bit
@@ -73,7 +88,7 @@ def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     if data.label_copies > 1:  # only then: exact-label datasets keep the hashes they always had
         keep += ("label_copies", "label_noise_scale")
     return {
-        "robot": _container(cfg.robot), "terrain": _terrain_spec(cfg), "surfaces": _container(cfg.surfaces),
+        "robot": _container(cfg.robot), "terrain": _terrain_spec(cfg), "surfaces": _surfaces_spec(cfg),
         "controller": _controller_spec(cfg), "physics": _container(cfg.physics), "task": _container(cfg.task),
         "tss": _container(cfg.tss), "library_hash": library.content_hash, "cost": _container(cfg.cost),
         "data": {k: v for k, v in asdict(data).items() if k in keep},

@@ -102,7 +102,7 @@ class Brancher:
                 rot, vel = meas.trunk_motion_batch(datas, lay)
                 acc.add_tick(datas, rot, vel, v_ref, alpha, alive)
                 xy = np.array([d.qpos[q:q + 3] for d in datas])
-                height = xy[:, 2] - self.course.height_at(xy[:, 0], xy[:, 1])
+                height = xy[:, 2] - self.course.ground_at(xy[:, 0], xy[:, 1])
                 alive &= ~meas.fell_batch(datas, lay, rot, height, self._min_height, self._tilt_cos)
                 if not alive.any():
                     break

@@ -88,3 +88,65 @@ def method_metrics(rows: list[dict]) -> dict[str, float]:
             "fell": float(np.mean([bool(r["fell"]) for r in rows])),
             "success": float(np.mean([bool(r["success"]) for r in rows])),
             "angular_rate_var": float(np.mean([float(r["angular_rate_var"]) for r in rows]))}
+
+
+def constant_commands(sequences: np.ndarray) -> dict[Command, int]:
+    """(alpha, dh) -> library index of the candidate that holds it over the whole horizon."""
+    return {(round(float(s[0, 0]), 2), round(float(s[0, 1]), 2)): k
+            for k, s in enumerate(np.asarray(sequences)) if np.allclose(s, s[0])}
+
+
+def _surface_costs(row: dict, surface: str) -> np.ndarray:
+    """[decisions on ``surface``, K] labelled costs of the oracle's candidates in one trial."""
+    costs = [c for s, c in zip(row["surface_profile"], row["candidate_costs"], strict=False) if s == surface]
+    return np.asarray(costs, dtype=float).reshape(len(costs), -1)
+
+
+def expected_cost_table(rows: list[dict], sequences: np.ndarray) -> dict[str, dict]:
+    """Per "visual/physical" surface, from the oracle's per-decision candidate costs
+    (``candidate_costs``, [decisions][K]): the constant command with the lowest cost averaged
+    over the decisions on that surface, the best command in expected cost. Unlike the most
+    frequent argmin, which counts a small win as much as a saved fall, the mean weighs a
+    fall by its penalty. ``costs`` lists every constant's mean."""
+    constants = constant_commands(sequences)
+    table = {}
+    for surface in sorted({s for r in rows for s in r["surface_profile"]}):
+        costs = np.concatenate([_surface_costs(r, surface) for r in rows])
+        if not len(costs):
+            continue
+        mean = {c: float(costs[:, k].mean()) for c, k in constants.items()}
+        best = min(mean, key=mean.get)
+        table[surface] = {"command": list(best), "mean_cost": mean[best], "decisions": len(costs),
+                          "costs": {f"{a:.2f},{d:+.2f}": v for (a, d), v in mean.items()}}
+    return table
+
+
+def cost_difference_ci(rows: list[dict], sequences: np.ndarray, surface: str, first: Command, second: Command,
+                       rng: np.random.Generator, resamples: int = 2000) -> list[float]:
+    """95 % bootstrap CI (trials resampled) of mean cost(``first``) - cost(``second``) on ``surface``."""
+    constants = constant_commands(sequences)
+    per_trial = [c for c in (_surface_costs(r, surface) for r in rows) if len(c)]
+    diffs = [c[:, constants[first]] - c[:, constants[second]] for c in per_trial]
+    stats = [np.concatenate([diffs[i] for i in rng.integers(len(diffs), size=len(diffs))]).mean()
+             for _ in range(resamples)]
+    return [float(x) for x in np.percentile(stats, [2.5, 97.5])]
+
+
+def best_command_contrasts(rows: list[dict], sequences: np.ndarray, table: dict[str, dict],
+                           rng: np.random.Generator) -> list[dict]:
+    """For each pair of surfaces that share a look but differ in feel and whose best commands
+    (``expected_cost_table``) differ: on each, the CI of its own best command's cost minus the
+    other's best. A CI below zero on a surface says its best command is better there, beyond
+    the trials' spread."""
+    out = []
+    names = sorted(table)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            (look_a, feel_a), (look_b, feel_b) = a.split("/"), b.split("/")
+            best_a, best_b = tuple(table[a]["command"]), tuple(table[b]["command"])
+            if look_a != look_b or feel_a == feel_b or best_a == best_b:
+                continue
+            out.append({"surfaces": [a, b], "commands": [list(best_a), list(best_b)],
+                        "ci95": {a: cost_difference_ci(rows, sequences, a, best_a, best_b, rng),
+                                 b: cost_difference_ci(rows, sequences, b, best_b, best_a, rng)}})
+    return out

@@ -85,10 +85,34 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
     policy = make_policy(method, library, model)
-    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
+    scores: list[np.ndarray] = []
+    row = run_trial(cfg, library, _KeepScores(policy, scores), course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions),
                     record_to=recording_path(str(cfg.record), out, f"compare-{method}-seed{seed}"))
+    if method == "oracle":  # its scores are minus each candidate's labelled cost
+        row["candidate_costs"] = [(-s).tolist() for s in scores]
     return {**row, "seed": seed}
+
+
+class _KeepScores:
+    """A policy that also keeps the scores of each of its decisions (``scores``)."""
+
+    def __init__(self, policy, scores: list) -> None:
+        self.policy, self.scores, self.name = policy, scores, policy.name
+
+    @property
+    def last_scores(self):
+        return self.policy.last_scores
+
+    @property
+    def last_context(self):
+        return self.policy.last_context
+
+    def choose(self, episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        choice = self.policy.choose(episode, rng, blind)
+        if self.policy.last_scores is not None:
+            self.scores.append(np.asarray(self.policy.last_scores, dtype=float))
+        return choice
 
 
 def nearest(x: np.ndarray, centroids: dict[str, np.ndarray]) -> list[str]:
@@ -227,11 +251,17 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     return {"traversals": traversals, "latencies": latencies, "classes": classes, "compared": by_method}
 
 
-def _command_report(by_method: dict[str, list[dict]], dt: float) -> dict:
+def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.ndarray) -> dict:
     tables = {m: paradox.command_table(rows) for m, rows in by_method.items()}
     out = {"oracle_commands": {k: v["command"] for k, v in tables.get("oracle", {}).items()},
            "command_tables": tables,
            "methods": {m: paradox.method_metrics(rows) for m, rows in by_method.items()}}
+    if "oracle" in by_method:
+        best = paradox.expected_cost_table(by_method["oracle"], sequences)
+        out["oracle_best_commands"] = {k: v["command"] for k, v in best.items()}
+        out["oracle_expected_cost_table"] = best
+        out["best_command_contrasts"] = paradox.best_command_contrasts(by_method["oracle"], sequences, best,
+                                                                       np.random.default_rng(0))
     for method, key in (("cart", ""), ("vision_only", "_vision_only")):
         if method not in by_method:
             continue
@@ -259,7 +289,10 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                 for tile in (*classes, "paradox") if any(r["tile"] == tile for r in flat)]
     agree = {part: float(np.mean([r[f"assign_{part}"] == r["physical"] for r in flat if r["tile"] != "other"]))
              for part in latencies}
-    compared = _command_report(measured["compared"], dt) if measured["compared"] else {}
+    from cart.tss import build_library
+
+    sequences = build_library(OmegaConf.to_object(cfg.tss)).sequences
+    compared = _command_report(measured["compared"], dt, sequences) if measured["compared"] else {}
 
     def describe(v: list[float]) -> str:
         got = [x for x in v if np.isfinite(x)]

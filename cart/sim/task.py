@@ -122,7 +122,7 @@ class TraversalTask(composer.Task):
             v_cmd=cmd[:2], v_base=meas.base_velocity_yaw_frame(d, lay), effort=meas.torque_effort(d, lay),
             alpha=self._alpha_dh[0], dh=self._alpha_dh[1],
         )
-        ground = self.course.height_at_point(x, y)
+        ground = self.course.ground_at_point(x, y)
         self.fell = meas.fell(d, lay, ground, self.cfg.fall_height_fraction * self._world.robot.h0,
                               math.cos(math.radians(self.cfg.fall_tilt_deg)))
         self.success = (not self.fell) and x >= self.course.goal_x - self.cfg.goal_margin

@@ -135,7 +135,7 @@ class World:
 def build_world(robot: RobotConfig, terrain: TerrainConfig, surfaces: SurfaceLibrary, difficulty: float,
                 seed: int, physics: PhysicsConfig | None = None,
                 image_size: tuple[int, int] = (480, 640)) -> World:
-    course = build_course(terrain, difficulty, seed)
+    course = build_course(terrain, difficulty, seed, surfaces)
     arena = CourseArena(course, surfaces, physics or PhysicsConfig(), image_size)
     walker = QuadrupedWalker(robot)
     arena.add_free_entity(walker)

@@ -1,8 +1,8 @@
 # @package _global_
 # ANYmal for the visual-texture paradox studies (python -m cart.experiments.snow_grass, both
-# directions): data on snow, grass and ice with 30 % paradox tiles (conf/terrain/paradox_train.yaml),
+# directions): data on snow, grass, ice and rubble with 30 % paradox tiles (conf/terrain/paradox_train.yaml),
 # the closed-loop levers of experiment=closed_loop (fall and gain heads, robust standardisation,
-# on-policy aggregation, a do-no-harm margin chosen on validation courses of both paradox courses).
+# on-policy aggregation, a do-no-harm margin chosen on validation courses of the three paradox courses).
 # The vision-only comparison model: the same command with ablation=no_proprio (same dataset).
 defaults:
   - override /robot: anymal
@@ -10,7 +10,7 @@ defaults:
 
 difficulty: 0.3
 data:
-  num_samples: 768
+  num_samples: 1024
 model:
   loss:
     standardise: robust
@@ -26,7 +26,7 @@ selection:
   margins: [0.0, 0.02, 0.05, 0.1]
   trials: 3
 eval:
-  terrains: [snow_grass, grass_ice]
+  terrains: [snow_grass, grass_ice, grass_rubble]
   difficulties: [0.3]
 final_eval: false  # the studies evaluate it on the paradox courses
 tags: [anymal, paradox]

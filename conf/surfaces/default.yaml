@@ -12,6 +12,7 @@ visual:
   concrete: {rgb: [0.68, 0.68, 0.66], speck_rgb: [0.58, 0.58, 0.56], speck_density: 0.15}
   mulch: {rgb: [0.45, 0.26, 0.14], speck_rgb: [0.62, 0.40, 0.22], speck_density: 0.45}
   ice: {rgb: [0.72, 0.84, 0.92], speck_rgb: [0.86, 0.93, 0.98], speck_density: 0.2, reflectance: 0.3}
+  rubble: {rgb: [0.47, 0.42, 0.36], speck_rgb: [0.25, 0.22, 0.19], speck_density: 0.6}
 physical:
   # friction: sliding coefficient. solref [timeconst, dampratio]: a larger timeconst is a
   # softer, deeper-sinking contact. Above ~0.012 s a 50 kg robot's sphere feet sink far
@@ -25,3 +26,7 @@ physical:
   # Glare ice: hard and slippery. On rough ground it spreads the oracle's choices (slower and
   # lower commands become best at times), where on grass it holds (1.0, +0.04) (README).
   ice: {friction: 0.1, solref: [0.008, 1.0]}
+  # Stones and roots: bumps of +-10 cm in the ground (relief), shown where the tile looks like
+  # rubble and hidden under another look (grass over rubble). There a slower command is best in
+  # expected cost, where on flat grass the nominal speed is (README, the paradox section).
+  rubble: {friction: 0.6, solref: [0.008, 1.0], relief: 0.10}

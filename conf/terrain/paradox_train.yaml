@@ -1,6 +1,7 @@
-# Training ground for the paradox studies: true snow, grass and ice on flat or rough tiles,
-# and a share of tiles (paradox_rate) whose look is another of the three, so a model sees
-# appearance and feel disagree. The studies drive snow_grass and grass_ice.
+# Training ground for the paradox studies: true snow, grass, ice and rubble (hidden stones
+# under another look) on flat or rough tiles, and a share of tiles (paradox_rate) whose look
+# is another of the four, so a model sees appearance and feel disagree. The studies drive
+# snow_grass, grass_ice and grass_rubble.
 defaults:
   - schema
   - _self_
@@ -14,3 +15,4 @@ surfaces:
   - {visual: snow, physical: snow}
   - {visual: grass, physical: grass}
   - {visual: ice, physical: ice}
+  - {visual: rubble, physical: rubble}

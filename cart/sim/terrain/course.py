@@ -3,22 +3,58 @@
 The course keeps the exact height raster it was built from (one global grid; tiles
 share their edge columns) and the (visual class, physical class) of every tile, so
 observations and labels read the ground truth rather than probing the physics.
+
+Two rasters where they differ: ``heights`` is the ground as it looks (what the camera
+renders and the height scan reads), ``ground`` the ground the feet touch. They differ only
+on tiles whose physical class has hidden relief (stones under a smooth look, e.g. grass
+over rubble); a tile that looks like its own class shows its relief.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
-from cart.config.schema import SurfaceLibrary, SurfacePair, TerrainConfig
+from cart.config.schema import PhysicalClass, SurfaceLibrary, SurfacePair, TerrainConfig
 from cart.errors import ConfigError
 from cart.sim.instrumentation import TERRAIN_CONTACT
 from cart.sim.terrain.generators import GENERATORS
 
 _HFIELD_BASE = 0.2  # solid depth below each tile's lowest point (m)
 ORDERS = ("cycle", "random", "shuffle")
+_RELIEF_STREAM = 0x5E11EF  # relief draws from a stream of its own: courses without it keep their rasters
+MAX_RELIEF = 0.2  # m
+HIDDEN_GROUP = 3  # geom group cameras do not render (MuJoCo shows groups 0-2 by default)
+
+
+def _interp(h: np.ndarray, x_origin: float, y_origin: float, res: float,
+            x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
+    """Bilinear interpolation of raster ``h`` (vectorised); outside it, the edge value."""
+    gx = (np.asarray(x, dtype=float) - x_origin) / res
+    gy = (np.asarray(y, dtype=float) - y_origin) / res
+    ny, nx = h.shape
+    gx = np.clip(gx, 0.0, nx - 1.000001)
+    gy = np.clip(gy, 0.0, ny - 1.000001)
+    ix, iy = gx.astype(int), gy.astype(int)
+    tx, ty = gx - ix, gy - iy
+    top = h[iy, ix] * (1 - tx) + h[iy, ix + 1] * tx
+    bottom = h[iy + 1, ix] * (1 - tx) + h[iy + 1, ix + 1] * tx
+    return top * (1 - ty) + bottom * ty
+
+
+def _interp_point(h: np.ndarray, x_origin: float, y_origin: float, res: float, x: float, y: float) -> float:
+    """:func:`_interp` for one point in plain Python: ~5x faster in per-tick loops."""
+    ny, nx = h.shape
+    gx = min(max((x - x_origin) / res, 0.0), nx - 1.000001)
+    gy = min(max((y - y_origin) / res, 0.0), ny - 1.000001)
+    ix, iy = int(gx), int(gy)
+    tx, ty = gx - ix, gy - iy
+    row0, row1 = h[iy], h[iy + 1]
+    top = float(row0[ix]) * (1 - tx) + float(row0[ix + 1]) * tx
+    bottom = float(row1[ix]) * (1 - tx) + float(row1[ix + 1]) * tx
+    return top * (1 - ty) + bottom * ty
 
 
 @dataclass(frozen=True)
@@ -34,13 +70,18 @@ class Tile:
 
 @dataclass
 class TerrainCourse:
-    heights: np.ndarray  # (ny, nx) metres; column j at x = x_origin + j * resolution
+    heights: np.ndarray  # (ny, nx) metres, as the ground looks; column j at x = x_origin + j * resolution
     resolution: float
     x_origin: float
     y_origin: float
     tiles: list[Tile]
     difficulty: float
     seed: int
+    ground: np.ndarray | None = None  # the ground feet touch, where hidden relief makes it differ
+
+    @property
+    def contact_heights(self) -> np.ndarray:
+        return self.heights if self.ground is None else self.ground
 
     @property
     def length(self) -> float:
@@ -61,31 +102,19 @@ class TerrainCourse:
         return 0.5 * (self.heights.shape[0] - 1) * self.resolution
 
     def height_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
-        """Bilinear interpolation of the raster (vectorised); outside it, the edge value."""
-        gx = (np.asarray(x, dtype=float) - self.x_origin) / self.resolution
-        gy = (np.asarray(y, dtype=float) - self.y_origin) / self.resolution
-        ny, nx = self.heights.shape
-        gx = np.clip(gx, 0.0, nx - 1.000001)
-        gy = np.clip(gy, 0.0, ny - 1.000001)
-        ix, iy = gx.astype(int), gy.astype(int)
-        tx, ty = gx - ix, gy - iy
-        h = self.heights
-        top = h[iy, ix] * (1 - tx) + h[iy, ix + 1] * tx
-        bottom = h[iy + 1, ix] * (1 - tx) + h[iy + 1, ix + 1] * tx
-        return top * (1 - ty) + bottom * ty
+        """Height of the ground as it looks (bilinear; outside the raster, the edge value)."""
+        return _interp(self.heights, self.x_origin, self.y_origin, self.resolution, x, y)
 
     def height_at_point(self, x: float, y: float) -> float:
-        """:meth:`height_at` for one point in plain Python: ~5x faster in per-tick loops."""
-        h = self.heights
-        ny, nx = h.shape
-        gx = min(max((x - self.x_origin) / self.resolution, 0.0), nx - 1.000001)
-        gy = min(max((y - self.y_origin) / self.resolution, 0.0), ny - 1.000001)
-        ix, iy = int(gx), int(gy)
-        tx, ty = gx - ix, gy - iy
-        row0, row1 = h[iy], h[iy + 1]
-        top = float(row0[ix]) * (1 - tx) + float(row0[ix + 1]) * tx
-        bottom = float(row1[ix]) * (1 - tx) + float(row1[ix + 1]) * tx
-        return top * (1 - ty) + bottom * ty
+        """:meth:`height_at` for one point in plain Python."""
+        return _interp_point(self.heights, self.x_origin, self.y_origin, self.resolution, x, y)
+
+    def ground_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
+        """Height of the ground the feet touch (physics truth: falls are judged on it)."""
+        return _interp(self.contact_heights, self.x_origin, self.y_origin, self.resolution, x, y)
+
+    def ground_at_point(self, x: float, y: float) -> float:
+        return _interp_point(self.contact_heights, self.x_origin, self.y_origin, self.resolution, x, y)
 
     def tile_index(self, x: float) -> int:
         for i, tile in enumerate(self.tiles):
@@ -123,8 +152,10 @@ def _disguise(surface: SurfacePair, surfaces: list[SurfacePair], rng: np.random.
     return SurfacePair(looks[int(rng.integers(len(looks)))], surface.physical) if looks else surface
 
 
-def build_course(cfg: TerrainConfig, difficulty: float, seed: int) -> TerrainCourse:
-    """Generate the course raster and tile classes from a seed and a difficulty."""
+def build_course(cfg: TerrainConfig, difficulty: float, seed: int,
+                 library: SurfaceLibrary | None = None) -> TerrainCourse:
+    """Generate the course raster and tile classes from a seed and a difficulty; with the
+    surface library, also the hidden relief of physical classes that have it."""
     for kind in cfg.kinds:
         if kind not in GENERATORS:
             raise ConfigError(f"terrain.kinds: unknown tile kind {kind!r}; allowed: {sorted(GENERATORS)}")
@@ -157,35 +188,81 @@ def build_course(cfg: TerrainConfig, difficulty: float, seed: int) -> TerrainCou
         tiles.append(Tile(kind, x0, x0 + (nx - 1) * res, col, col + nx - 1, surface.visual, surface.physical))
         col += nx - 1
     heights = np.concatenate(columns, axis=1)
-    return TerrainCourse(heights, res, 0.0, -cfg.width / 2, tiles, difficulty, seed)
+    ground = _add_relief(heights, tiles, cfg, library, seed) if library is not None else None
+    return TerrainCourse(heights, res, 0.0, -cfg.width / 2, tiles, difficulty, seed, ground)
+
+
+def _physical_class(library: SurfaceLibrary, name: str) -> PhysicalClass:
+    phys = library.physical.get(name)
+    if phys is None:
+        raise ConfigError(f"terrain.surfaces: unknown physical class {name!r}; allowed: {sorted(library.physical)}")
+    return phys
+
+
+def _relief(surfaces: SurfaceLibrary, physical: str) -> float:
+    phys = _physical_class(surfaces, physical)
+    if not 0.0 <= phys.relief <= MAX_RELIEF:
+        raise ConfigError(f"surfaces.physical.{physical}.relief={phys.relief}: must be in [0, {MAX_RELIEF}] (m)")
+    return phys.relief
+
+
+def _add_relief(heights: np.ndarray, tiles: list[Tile], cfg: TerrainConfig, surfaces: SurfaceLibrary,
+                seed: int) -> np.ndarray | None:
+    """Bumps of +-relief (the rough tile's shape, fading at the tile's edges) on tiles whose
+    physical class has relief: in the touched ground always, in the visible one only where
+    the tile looks like its own class. Changes ``heights`` in place there; returns the
+    touched ground, or None where it equals the visible one everywhere."""
+    amplitudes = [_relief(surfaces, t.physical) for t in tiles]
+    if not any(amplitudes):
+        return None
+    rng = np.random.default_rng([seed, _RELIEF_STREAM])
+    ground = heights.copy()
+    hidden = False
+    for tile, amp in zip(tiles, amplitudes, strict=True):
+        if amp == 0:
+            continue
+        ny, nx = heights.shape[0], tile.col1 - tile.col0 + 1
+        bumps = GENERATORS["rough"](rng, ny, nx, cfg.resolution, 0.0, replace(cfg.ranges, rough_amplitude=[amp, amp]))
+        ground[:, tile.col0:tile.col1 + 1] += bumps
+        if tile.visual == tile.physical:
+            heights[:, tile.col0:tile.col1 + 1] += bumps
+        else:
+            hidden = True
+    return ground if hidden else None
 
 
 def add_course_to_spec(spec: mujoco.MjSpec, course: TerrainCourse, library: SurfaceLibrary) -> None:
-    """One heightfield geom per tile, with its visual class's material and physical contact."""
+    """One heightfield geom per tile, with its visual class's material and physical contact.
+    A tile with hidden relief gets two: the touched ground (named ``tile<i>``, in a geom group
+    cameras do not render) and the look (``tile<i>_look``, rendered, never in contact)."""
     for name in {t.visual for t in course.tiles}:
         _add_visual_class(spec, name, library)
-    half_y = course.half_width
     for i, tile in enumerate(course.tiles):
-        phys = library.physical.get(tile.physical)
-        if phys is None:
-            raise ConfigError(
-                f"terrain.surfaces: unknown physical class {tile.physical!r}; allowed: {sorted(library.physical)}"
-            )
-        data = course.heights[:, tile.col0:tile.col1 + 1]
-        lo, hi = float(data.min()), float(data.max())
-        span = max(hi - lo, 1e-4)
-        nrow, ncol = data.shape
-        hfield = spec.add_hfield(name=f"tile{i}", nrow=nrow, ncol=ncol,
-                                 size=[(tile.x1 - tile.x0) / 2, half_y, span, _HFIELD_BASE])
-        # MuJoCo's hfield rows run along +y from -size[1]; heights are rescaled to [0, 1].
-        hfield.userdata = ((data - lo) / span).astype(np.float32).ravel().tolist()
-        spec.worldbody.add_geom(
-            name=f"tile{i}", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=f"tile{i}",
-            pos=[(tile.x0 + tile.x1) / 2, course.y_origin + half_y, lo],
-            material=f"visual_{tile.visual}", priority=1, condim=3,
-            friction=[phys.friction, 0.005, 0.0001], solref=list(phys.solref), solimp=list(phys.solimp),
-            **TERRAIN_CONTACT,
-        )
+        phys = _physical_class(library, tile.physical)
+        cols = slice(tile.col0, tile.col1 + 1)
+        seen, touched = course.heights[:, cols], course.contact_heights[:, cols]
+        contact = {"priority": 1, "condim": 3, "friction": [phys.friction, 0.005, 0.0001],
+                   "solref": list(phys.solref), "solimp": list(phys.solimp), **TERRAIN_CONTACT}
+        if np.array_equal(seen, touched):
+            _add_tile_geom(spec, course, tile, f"tile{i}", seen, material=f"visual_{tile.visual}", **contact)
+        else:
+            _add_tile_geom(spec, course, tile, f"tile{i}", touched, group=HIDDEN_GROUP, **contact)
+            _add_tile_geom(spec, course, tile, f"tile{i}_look", seen, material=f"visual_{tile.visual}",
+                           contype=0, conaffinity=0)
+
+
+def _add_tile_geom(spec: mujoco.MjSpec, course: TerrainCourse, tile: Tile, name: str, data: np.ndarray,
+                   **geom) -> None:
+    lo, hi = float(data.min()), float(data.max())
+    span = max(hi - lo, 1e-4)
+    nrow, ncol = data.shape
+    half_y = course.half_width
+    hfield = spec.add_hfield(name=name, nrow=nrow, ncol=ncol,
+                             size=[(tile.x1 - tile.x0) / 2, half_y, span, _HFIELD_BASE])
+    # MuJoCo's hfield rows run along +y from -size[1]; heights are rescaled to [0, 1].
+    hfield.userdata = ((data - lo) / span).astype(np.float32).ravel().tolist()
+    spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=name,
+                            pos=[(tile.x0 + tile.x1) / 2, course.y_origin + half_y, lo], **geom)
 
 
 def _add_visual_class(spec: mujoco.MjSpec, name: str, library: SurfaceLibrary) -> None:
