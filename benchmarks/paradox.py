@@ -1,12 +1,14 @@
 """Both directions of the visual-texture paradox in one file: benchmarks/results/paradox.json.
 
 Runs ``python -m cart.experiments.snow_grass`` on ``terrain=snow_grass`` (looks dangerous,
-is safe) and ``terrain=grass_ice`` (looks safe, is dangerous) with the same models and
-settings, then writes their JSON lines under ``directions`` and, at the top, the keys pooled
-over both: ``oracle_commands`` (per "visual/physical" surface, the oracle's most frequent
-(alpha, dh); the surface both courses share keeps the one with more decisions),
+is safe), ``terrain=grass_ice`` and ``terrain=grass_rubble`` (looks safe, is dangerous: ice, or
+stones hidden under a grass look) with the same models and settings, then writes their JSON lines under ``directions`` and, at the top, the keys pooled
+over them: ``oracle_commands`` (per "visual/physical" surface, the oracle's most frequent
+(alpha, dh); a surface several courses share keeps the one with more decisions),
+``oracle_best_commands`` (the same for its best constant command in expected cost) with
+``best_command_contrasts`` (surfaces that share a look, differ in feel and in best command),
 ``switch_fraction`` / ``switch_fraction_vision_only`` and ``switch_latency_s`` (weighted by
-paradox visits), and ``methods`` (per method, the mean over both directions' courses).
+paradox visits), and ``methods`` (per method, the mean over the courses' results).
 
     python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [study overrides ...]
 """
@@ -33,17 +35,23 @@ def _weighted(directions: dict, key: str, weight: str) -> float | None:
 
 def pooled(directions: dict) -> dict:
     """The top-level keys of paradox.json from the per-direction study results."""
-    oracle: dict[str, list] = {}
-    decisions: dict[str, int] = {}
-    for d in directions.values():
-        for surface, row in d.get("oracle_table", {}).items():
-            if row["decisions"] > decisions.get(surface, -1):
-                oracle[surface], decisions[surface] = row["command"], row["decisions"]
+    def per_surface(table_key: str) -> dict[str, list]:
+        """Each surface's command from the direction with the most decisions on it."""
+        commands: dict[str, list] = {}
+        decisions: dict[str, int] = {}
+        for d in directions.values():
+            for surface, row in d.get(table_key, {}).items():
+                if row["decisions"] > decisions.get(surface, -1):
+                    commands[surface], decisions[surface] = row["command"], row["decisions"]
+        return commands
+
     methods: dict[str, dict] = {}
     for name in {m for d in directions.values() for m in d["methods"]}:
         rows = [d["methods"][name] for d in directions.values() if name in d["methods"]]
         methods[name] = {k: sum(r[k] for r in rows) / len(rows) for k in rows[0]}
-    return {"oracle_commands": oracle,
+    return {"oracle_commands": per_surface("oracle_table"),
+            "oracle_best_commands": per_surface("oracle_expected_cost_table"),
+            "best_command_contrasts": [c for d in directions.values() for c in d.get("best_command_contrasts", [])],
             "switch_fraction": _weighted(directions, "switch_fraction", "switch_visits"),
             "switch_fraction_vision_only": _weighted(directions, "switch_fraction_vision_only",
                                                      "switch_visits_vision_only"),

@@ -113,11 +113,12 @@ def test_expected_cost_table_and_contrasts_on_a_hand_example():
     trials = [{"surface_profile": ["grass/grass", "grass/rubble", "grass/rubble", "grass/rubble"],
                "candidate_costs": [costs(fast, 0.1), costs(fast, 0.01), costs(fast, 0.01), costs(slow, 2.0 + i)]}
               for i in range(4)]
+    trials.append({"surface_profile": ["grass/rubble"], "candidate_costs": [costs(slow, 2.0)]})  # never on grass
     table = paradox.expected_cost_table(trials, library.sequences)
     assert table["grass/grass"]["command"] == [1.0, 0.04] and table["grass/rubble"]["command"] == [0.6, 0.0]
-    assert table["grass/rubble"]["decisions"] == 12 and len(table["grass/rubble"]["costs"]) == 12
+    assert table["grass/rubble"]["decisions"] == 13 and len(table["grass/rubble"]["costs"]) == 12
     assert paradox.command_table([{**t, "alpha_profile": [1.0, 1.0, 1.0, 0.6], "dh_profile": [0.04, 0.04, 0.04, 0.0]}
-                                  for t in trials])["grass/rubble"]["command"] == [1.0, 0.04]  # the mode misses it
+                                  for t in trials[:4]])["grass/rubble"]["command"] == [1.0, 0.04]  # the mode misses it
     (contrast,) = paradox.best_command_contrasts(trials, library.sequences, table, np.random.default_rng(0))
     assert contrast["surfaces"] == ["grass/grass", "grass/rubble"]
     lo, hi = contrast["ci95"]["grass/rubble"]

@@ -96,10 +96,10 @@ def constant_commands(sequences: np.ndarray) -> dict[Command, int]:
             for k, s in enumerate(np.asarray(sequences)) if np.allclose(s, s[0])}
 
 
-def _surface_costs(row: dict, surface: str) -> np.ndarray:
+def _surface_costs(row: dict, surface: str, candidates: int) -> np.ndarray:
     """[decisions on ``surface``, K] labelled costs of the oracle's candidates in one trial."""
     costs = [c for s, c in zip(row["surface_profile"], row["candidate_costs"], strict=False) if s == surface]
-    return np.asarray(costs, dtype=float).reshape(len(costs), -1)
+    return np.asarray(costs, dtype=float).reshape(len(costs), candidates)
 
 
 def expected_cost_table(rows: list[dict], sequences: np.ndarray) -> dict[str, dict]:
@@ -111,7 +111,7 @@ def expected_cost_table(rows: list[dict], sequences: np.ndarray) -> dict[str, di
     constants = constant_commands(sequences)
     table = {}
     for surface in sorted({s for r in rows for s in r["surface_profile"]}):
-        costs = np.concatenate([_surface_costs(r, surface) for r in rows])
+        costs = np.concatenate([_surface_costs(r, surface, len(sequences)) for r in rows])
         if not len(costs):
             continue
         mean = {c: float(costs[:, k].mean()) for c, k in constants.items()}
@@ -125,7 +125,7 @@ def cost_difference_ci(rows: list[dict], sequences: np.ndarray, surface: str, fi
                        rng: np.random.Generator, resamples: int = 2000) -> list[float]:
     """95 % bootstrap CI (trials resampled) of mean cost(``first``) - cost(``second``) on ``surface``."""
     constants = constant_commands(sequences)
-    per_trial = [c for c in (_surface_costs(r, surface) for r in rows) if len(c)]
+    per_trial = [c for c in (_surface_costs(r, surface, len(sequences)) for r in rows) if len(c)]
     diffs = [c[:, constants[first]] - c[:, constants[second]] for c in per_trial]
     stats = [np.concatenate([diffs[i] for i in rng.integers(len(diffs), size=len(diffs))]).mean()
              for _ in range(resamples)]

@@ -321,6 +321,17 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                                   [[m, f"{v['time']:.1f}", f"{v['slip']:.3f}", f"{v['fell']:.2f}",
                                     f"{v['success']:.2f}", f"{v['angular_rate_var']:.3f}"]
                                    for m, v in compared["methods"].items()]), ""]
+        if "oracle_expected_cost_table" in compared:
+            lines += ["The oracle's best constant command in expected cost (its candidates' labelled costs averaged "
+                      "over its decisions on each surface; a fall weighs by its penalty):", "",
+                      *markdown_table(["look/feel", "best (alpha, dh)", "mean cost", "nominal (1.0, 0.0)",
+                                       "decisions"],
+                                      [[surface, str(tuple(v["command"])), f"{v['mean_cost']:.3f}",
+                                        f"{v['costs'].get('1.00,+0.00', float('nan')):.3f}", v["decisions"]]
+                                       for surface, v in compared["oracle_expected_cost_table"].items()]), ""]
+            lines += [f"- {c['surfaces'][0]} vs {c['surfaces'][1]} (same look): own best minus the other's best, "
+                      "95 % CI: " + "; ".join(f"{k} [{lo:+.3f}, {hi:+.3f}]" for k, (lo, hi) in c["ci95"].items())
+                      for c in compared["best_command_contrasts"]]
         for key in ("", "_vision_only"):
             if f"switch_fraction{key}" in compared:
                 lines.append(f"- switch_fraction{key}: {compared[f'switch_fraction{key}']:.2f} of "
