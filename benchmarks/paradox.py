@@ -2,13 +2,14 @@
 
 Runs ``python -m cart.experiments.snow_grass`` on ``terrain=snow_grass`` (looks dangerous,
 is safe), ``terrain=grass_ice`` and ``terrain=grass_rubble`` (looks safe, is dangerous: ice, or
-stones hidden under a grass look) with the same models and settings, then writes their JSON lines under ``directions`` and, at the top, the keys pooled
-over them: ``oracle_commands`` (per "visual/physical" surface, the oracle's most frequent
-(alpha, dh); a surface several courses share keeps the one with more decisions),
-``oracle_best_commands`` (the same for its best constant command in expected cost) with
-``best_command_contrasts`` (surfaces that share a look, differ in feel and in best command),
-``switch_fraction`` / ``switch_fraction_vision_only`` and ``switch_latency_s`` (weighted by
-paradox visits), and ``methods`` (per method, the mean over the courses' results).
+stones hidden under a grass look) with the same models and settings, then writes their JSON
+lines under ``directions`` and, at the top, the keys pooled over them: ``oracle_commands``
+(per "visual/physical" surface, the oracle's most frequent (alpha, dh); a surface several
+courses share keeps the one with more decisions), ``oracle_best_commands`` (the same for its
+best constant command in expected cost) with ``best_command_contrasts`` (surfaces that share a
+look, differ in feel and in best command), ``switch_fraction`` / ``switch_fraction_vision_only``
+and ``switch_latency_s`` (weighted by paradox visits), ``feel_following`` (per method and
+paradox surface), and ``methods`` (per method, the mean over the courses' results).
 
     python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [study overrides ...]
 """
@@ -56,6 +57,8 @@ def pooled(directions: dict) -> dict:
             "switch_fraction_vision_only": _weighted(directions, "switch_fraction_vision_only",
                                                      "switch_visits_vision_only"),
             "switch_latency_s": _weighted(directions, "switch_latency_s", "followed_visits"),
+            "feel_following": {m: {s: v for d in directions.values() for s, v in d.get("feel_following", {})
+                                   .get(m, {}).items()} for m in ("cart", "vision_only", "oracle")},
             "methods": methods}
 
 

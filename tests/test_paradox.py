@@ -191,3 +191,14 @@ def test_dataset_hash_holds_only_the_surfaces_the_course_uses():
     assert spec("terrain=grass_rubble")["surfaces"]["physical"]["rubble"]["relief"] == 0.1
     assert spec_hash(spec("terrain=grass_rubble")) != spec_hash(spec("terrain=grass_rubble",
                                                                       "surfaces.physical.rubble.relief=0.12"))
+
+
+def test_feel_following_places_the_paradox_mean_between_the_look_and_the_feel():
+    def row(alpha: float, dh: float) -> dict:
+        return {"mean_alpha": alpha, "mean_dh": dh}
+
+    table = {"grass/grass": row(1.0, 0.04), "rubble/rubble": row(0.8, 0.0), "grass/rubble": row(0.85, 0.01),
+             "snow/snow": row(1.0, 0.04), "snow/grass": row(0.7, 0.0)}
+    following = paradox.feel_following(table, alpha_span=0.6, dh_span=0.08)
+    assert following["grass/rubble"] == pytest.approx(0.75, abs=0.01)  # most of the way to rubble's command
+    assert following["snow/grass"] is None  # true snow and true grass commanded alike: nothing to follow

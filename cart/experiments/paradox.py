@@ -150,3 +150,27 @@ def best_command_contrasts(rows: list[dict], sequences: np.ndarray, table: dict[
                         "ci95": {a: cost_difference_ci(rows, sequences, a, best_a, best_b, rng),
                                  b: cost_difference_ci(rows, sequences, b, best_b, best_a, rng)}})
     return out
+
+
+def feel_following(table: dict[str, dict], alpha_span: float, dh_span: float) -> dict[str, float | None]:
+    """Per paradox surface "look/feel": where the method's mean command there lies on the way
+    from its mean command on true tiles of the look (0) to that on true tiles of the feel (1),
+    projected on that segment, each axis in units of the library's span. A mean-based reading
+    of following the feel, for methods whose commands spread so that their most frequent one is
+    the same everywhere; None where the two true means are too close (under 5 % of a span) to
+    tell."""
+    def mean(surface: str) -> np.ndarray | None:
+        row = table.get(surface)
+        return None if row is None else np.array([row["mean_alpha"] / alpha_span, row["mean_dh"] / dh_span])
+
+    out: dict[str, float | None] = {}
+    for surface in table:
+        if not is_paradox(surface):
+            continue
+        visual, physical = surface.split("/")
+        look, feel, here = mean(f"{visual}/{visual}"), mean(f"{physical}/{physical}"), mean(surface)
+        if look is None or feel is None:
+            continue
+        gap = feel - look
+        out[surface] = float(np.dot(here - look, gap) / np.dot(gap, gap)) if np.linalg.norm(gap) >= 0.05 else None
+    return out

@@ -1,17 +1,20 @@
 """Paper Fig. 1, the visual-texture paradox: does CART notice, and act on, how the ground feels?
 
-``python -m cart.experiments.snow_grass ckpt=PATH [terrain=grass_ice]``: the course's two
-natural classes (surfaces whose look is their own: snow and grass, or grass and ice) and its
-paradox tiles (one look over the other's feel: snow-looking grass, or grass-looking ice).
+``python -m cart.experiments.snow_grass ckpt=PATH [terrain=grass_ice|grass_rubble]``: the
+course's two natural classes (surfaces whose look is their own: snow and grass, grass and ice,
+grass and rubble) and its paradox tiles (one look over the other's feel: snow-looking grass,
+grass-looking ice, or grass over rubble's hidden stones).
 1. Context: CART drives calibration runs on each pure class; the mean context of each
    is its centroid. Along traversals of the course each decision's context is assigned to
    the nearest centroid, for S_hat = [c_t; z_p] and for the vision-only part c_t: when,
    after the first decision on a paradox tile, does it switch to the true feel?
 2. Commands: nominal, vision_only (``study.vision_only_ckpt``, a model trained with
    ``ablation=no_proprio``), cart and the oracle drive the same held-out courses. Reported:
-   each surface's most frequent command per method (the oracle's is the best-command
-   table), per paradox visit how many decisions until a method's command is the one it
-   gives on true tiles of that feel (``switch_fraction``: within 2), and time, slip per
+   each surface's most frequent command per method, the oracle's best constant command in
+   expected cost (its candidates' costs averaged per surface), per paradox visit how many
+   decisions until a method's command is the one it gives on true tiles of that feel
+   (``switch_fraction``: within 2), where its mean command on paradox tiles lies between its
+   means on the look's and the feel's true tiles (``feel_following``), and time, slip per
    second, falls and angular-rate variance per method (``cart.experiments.paradox``).
 Writes decisions.csv, assignment.png, commands.csv, summary.md and, with
 ``study.results_json``, that JSON file too.
@@ -198,7 +201,7 @@ def validate(cfg: DictConfig, out: Path) -> None:
     classes = natural_classes(cfg)
     if len(classes) < 2 or not any(p.visual != p.physical for p in cfg.terrain.surfaces):
         raise ConfigError(f"terrain={cfg.terrain.name}: needs two surfaces that look as they feel and a paradox "
-                          "surface (one look over another feel), e.g. terrain=snow_grass or terrain=grass_ice")
+                          "surface (one look over another feel), e.g. terrain=snow_grass, grass_ice or grass_rubble")
     allowed = MODEL_FREE + MODEL_BASED
     for method in s.methods:
         if method not in allowed:
@@ -256,6 +259,9 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
     out = {"oracle_commands": {k: v["command"] for k, v in tables.get("oracle", {}).items()},
            "command_tables": tables,
            "methods": {m: paradox.method_metrics(rows) for m, rows in by_method.items()}}
+    spans = np.ptp(sequences.reshape(-1, 2), axis=0)
+    out["feel_following"] = {m: paradox.feel_following(t, *spans) for m, t in tables.items()
+                             if m in ("cart", "vision_only", "oracle")}
     if "oracle" in by_method:
         best = paradox.expected_cost_table(by_method["oracle"], sequences)
         out["oracle_best_commands"] = {k: v["command"] for k, v in best.items()}
@@ -332,6 +338,10 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
             lines += [f"- {c['surfaces'][0]} vs {c['surfaces'][1]} (same look): own best minus the other's best, "
                       "95 % CI: " + "; ".join(f"{k} [{lo:+.3f}, {hi:+.3f}]" for k, (lo, hi) in c["ci95"].items())
                       for c in compared["best_command_contrasts"]]
+        for method, following in compared["feel_following"].items():
+            lines += [f"- {method} follows the feel on {surface}: {value:.2f} of the way from its mean command on "
+                      f"true {surface.split('/')[0]} to that on true {surface.split('/')[1]}"
+                      for surface, value in following.items() if value is not None]
         for key in ("", "_vision_only"):
             if f"switch_fraction{key}" in compared:
                 lines.append(f"- switch_fraction{key}: {compared[f'switch_fraction{key}']:.2f} of "
@@ -353,7 +363,8 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "paradox_visits": len(latencies["full"]), "agreement": agree,
               **{k: v for k, v in compared.items() if k != "command_tables"},
               "oracle_table": compared.get("command_tables", {}).get("oracle", {}),
-              "cart_table": compared.get("command_tables", {}).get("cart", {})}
+              "cart_table": compared.get("command_tables", {}).get("cart", {}),
+              "vision_only_table": compared.get("command_tables", {}).get("vision_only", {})}
     if s.results_json:
         Path(s.results_json).write_text(json.dumps(json_safe(result), indent=1) + "\n")
     return result

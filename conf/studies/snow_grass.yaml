@@ -1,6 +1,7 @@
 # @package _global_
 # Paper Fig. 1, the visual-texture paradox: a course of true snow, true grass and grass
-# that looks like snow (terrain=grass_ice: the reverse, grass that is ice underfoot). Context centroids of snow and grass from labelled runs; along a
+# that looks like snow (terrain=grass_ice: the reverse, grass that is ice underfoot;
+# terrain=grass_rubble: grass over hidden stones). Context centroids of snow and grass from labelled runs; along a
 # traversal, which centroid the context is nearest to, and when it switches on the
 # paradox tile. python -m cart.experiments.snow_grass ckpt=<python train.py experiment=anymal_snow_grass>/model.pt
 # The shared study settings are conf/study.yaml; experiment=paper adds the paper's scale.
