@@ -344,9 +344,12 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                       for surface, value in following.items() if value is not None]
         for key in ("", "_vision_only"):
             if f"switch_fraction{key}" in compared:
-                lines.append(f"- switch_fraction{key}: {compared[f'switch_fraction{key}']:.2f} of "
-                             f"{compared[f'switch_visits{key}']} paradox visits (those where its commands on "
-                             "the two true classes differ) followed the feel within 2 decisions")
+                visits = compared[f"switch_visits{key}"]
+                lines.append(f"- switch_fraction{key}: {compared[f'switch_fraction{key}']:.2f} of {visits} paradox "
+                             "visits (those where its commands on the two true classes differ) followed the feel "
+                             "within 2 decisions" if visits else
+                             f"- switch_fraction{key}: undefined, its most frequent commands on the two true "
+                             "classes are the same")
         first = {m: rows[0] for m, rows in measured["compared"].items()}
         # a feel is drawn in the colour of the look of the same name (each physical class has one)
         _plot_profiles(out / "command_profiles.png", first, dt, OmegaConf.to_object(cfg.surfaces).visual_rgb())
