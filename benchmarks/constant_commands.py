@@ -1,0 +1,92 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
+"""Which constant command crosses each surface? Every constant (alpha, dh) of the TSS library,
+held for a whole walk, over courses made of one surface only.
+
+For the paradox surfaces the study's expected-cost table reads from the oracle's labels (0.8 s
+branches from the oracle's own states); this is the closed-loop check beside it: ANYmal walks
+``--seeds`` course seeds (4005000+, disjoint from every other seed set) of each scenario, a
+course whose six tiles are all one look/feel surface, at difficulty 0.3 for up to 40 s, once per
+constant command. A walk crosses when it reaches the goal without a fall. Per scenario, the best
+command crosses most often (then slips least). Writes benchmarks/results/constant_commands.json.
+
+    python benchmarks/constant_commands.py [--seeds 6] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from tqdm import tqdm
+
+import cart.config.store  # noqa: F401
+from cart.config.paths import CONF_DIR
+from cart.experiments.paradox import constant_commands
+from cart.sim.fixed_walk import walk
+from cart.tss import build_library
+
+# (course whose ground and tile lengths the walk keeps, look, feel)
+SCENARIOS = [("grass_rubble", "grass", "grass"), ("grass_rubble", "grass", "rubble"),
+             ("grass_ice", "grass", "grass"), ("grass_ice", "grass", "ice")]
+SEED_OFFSET = 4005000
+OUT = Path(__file__).parent / "results" / "constant_commands.json"
+
+
+def _config(terrain: str, look: str, feel: str, alpha: float, dh: float, seed: int):
+    with initialize_config_dir(CONF_DIR, version_base="1.3"):
+        return compose("walk", overrides=[f"terrain={terrain}", f"terrain.surfaces=[{{visual:{look},physical:{feel}}}]",
+                                          "difficulty=0.3", "speed=0.6", "duration=40", f"seed={seed}",
+                                          f"alpha={alpha}", f"dh={dh}"])
+
+
+def _walk(job: tuple[str, str, str, float, float, int]) -> dict:
+    m = walk(_config(*job))
+    return {"success": bool(m["success"]), "fell": bool(m["fell"]), "time": float(m["time"]),
+            "slip_per_s": float(m["slip"]) / max(float(m["time"]), 1e-9),
+            "angular_rate_var": float(m["angular_rate_var"])}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=6)
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    with initialize_config_dir(CONF_DIR, version_base="1.3"):
+        library = build_library(OmegaConf.to_object(compose("train").tss))
+    commands = sorted(constant_commands(library.sequences))
+    jobs = [(t, look, feel, a, d, SEED_OFFSET + s) for t, look, feel in SCENARIOS for a, d in commands
+            for s in range(args.seeds)]
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(tqdm(pool.map(_walk, jobs), total=len(jobs), desc="walks", unit="walk"))
+    rows: dict[str, dict] = {}
+    for (t, look, feel, a, d, _), r in zip(jobs, results, strict=True):
+        row = rows.setdefault(f"{t}:{look}/{feel}", {"course": t, "surface": f"{look}/{feel}", "commands": {}})
+        row["commands"].setdefault(f"{a:.2f},{d:+.2f}", []).append(r)
+    for row in rows.values():
+        table = {}
+        for key, trials in row["commands"].items():
+            table[key] = {"crossed": sum(r["success"] for r in trials), "fell": sum(r["fell"] for r in trials),
+                          "seeds": len(trials), "slip_per_s": float(np.mean([r["slip_per_s"] for r in trials])),
+                          "angular_rate_var": float(np.mean([r["angular_rate_var"] for r in trials]))}
+        row["commands"] = table
+        row["best"] = min(table, key=lambda k: (-table[k]["crossed"], table[k]["slip_per_s"]))
+    out = {"command": " ".join(["python", "benchmarks/constant_commands.py", *sys.argv[1:]]), "robot": "anymal",
+           "difficulty": 0.3, "speed": 0.6, "duration_s": 40, "seed_offset": SEED_OFFSET,
+           "scenarios": list(rows.values())}
+    OUT.write_text(json.dumps(out, indent=1) + "\n")
+    for row in rows.values():
+        best, nominal = row["commands"][row["best"]], row["commands"]["1.00,+0.00"]
+        print(f"{row['course']:>12} {row['surface']:>12}: best ({row['best']}) crossed "
+              f"{best['crossed']}/{best['seeds']}; nominal {nominal['crossed']}/{nominal['seeds']}")
+
+
+if __name__ == "__main__":
+    main()
