@@ -202,3 +202,26 @@ def test_feel_following_places_the_paradox_mean_between_the_look_and_the_feel():
     following = paradox.feel_following(table, alpha_span=0.6, dh_span=0.08)
     assert following["grass/rubble"] == pytest.approx(0.75, abs=0.01)  # most of the way to rubble's command
     assert following["snow/grass"] is None  # true snow and true grass commanded alike: nothing to follow
+
+
+def test_paradox_benchmark_pools_the_courses():
+    import importlib.util
+
+    from conftest import ROOT
+
+    spec = importlib.util.spec_from_file_location("paradox_bench", ROOT / "benchmarks" / "paradox.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+
+    def course(grass_decisions: int, best: list, fraction: float | None, visits: int, following: float) -> dict:
+        row = {"command": best, "decisions": grass_decisions}
+        return {"oracle_table": {"grass/grass": row}, "oracle_expected_cost_table": {"grass/grass": row},
+                "best_command_contrasts": [{"surfaces": ["grass/grass", "grass/rubble"]}],
+                "switch_fraction": fraction, "switch_visits": visits, "feel_following": {"cart": {"x/y": following}},
+                "methods": {"cart": {"time": 10.0 * visits, "fell": 0.5}}}
+
+    pooled = bench.pooled({"a": course(10, [1.0, 0.04], 1.0, 1, 0.2), "b": course(30, [0.6, 0.0], 0.5, 3, 0.9)})
+    assert pooled["oracle_best_commands"] == {"grass/grass": [0.6, 0.0]}  # the course with more decisions there
+    assert pooled["switch_fraction"] == pytest.approx((1.0 * 1 + 0.5 * 3) / 4)  # weighted by visits
+    assert len(pooled["best_command_contrasts"]) == 2 and pooled["feel_following"]["cart"] == {"x/y": 0.9}
+    assert pooled["methods"]["cart"] == {"time": 20.0, "fell": 0.5}
