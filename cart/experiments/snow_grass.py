@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -35,6 +36,9 @@ from cart.eval.csv_rows import write_csv
 from cart.eval.jsonsafe import json_safe
 from cart.experiments import Study, paradox, run_study
 from cart.experiments.common import markdown_table, parallel_map
+
+if TYPE_CHECKING:  # the policies load torch; workers import them where they run
+    from cart.eval.policies import Policy, Situation
 
 
 def natural_classes(cfg: DictConfig) -> tuple[str, ...]:
@@ -100,18 +104,18 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
 class _KeepScores:
     """A policy that also keeps the scores of each of its decisions (``scores``)."""
 
-    def __init__(self, policy, scores: list) -> None:
+    def __init__(self, policy: Policy, scores: list[np.ndarray]) -> None:
         self.policy, self.scores, self.name = policy, scores, policy.name
 
     @property
-    def last_scores(self):
+    def last_scores(self) -> np.ndarray | None:
         return self.policy.last_scores
 
     @property
-    def last_context(self):
+    def last_context(self) -> np.ndarray | None:
         return self.policy.last_context
 
-    def choose(self, episode, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         choice = self.policy.choose(episode, rng, blind)
         if self.policy.last_scores is not None:
             self.scores.append(np.asarray(self.policy.last_scores, dtype=float))
