@@ -134,7 +134,7 @@ def test_hidden_relief_is_felt_but_not_seen(sim_factory):
     relief = sim.cfg.surfaces.physical.rubble.relief
     for i, tile in enumerate(course.tiles):
         cols = slice(tile.col0, tile.col1 + 1)
-        seen, felt = np.ptp(course.heights[:, cols]), np.ptp(course.contact_heights[:, cols])
+        seen, felt = np.ptp(course.heights[:, cols]), np.ptp(course.ground[:, cols])
         geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"tile{i}")
         look = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"tile{i}_look")
         field = m.geom_dataid[geom]

@@ -93,10 +93,12 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
     policy = make_policy(method, library, model)
     scores: list[np.ndarray] = []
-    row = run_trial(cfg, library, _KeepScores(policy, scores), course_seeds(seed, cfg.difficulty), decisions,
+    if method == "oracle":  # its scores are minus each candidate's labelled cost: kept for the expected-cost table
+        policy = _KeepScores(policy, scores)
+    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions),
                     record_to=recording_path(str(cfg.record), out, f"compare-{method}-seed{seed}"))
-    if method == "oracle":  # its scores are minus each candidate's labelled cost
+    if method == "oracle":
         row["candidate_costs"] = [(-s).tolist() for s in scores]
     return {**row, "seed": seed}
 

@@ -77,11 +77,11 @@ class TerrainCourse:
     tiles: list[Tile]
     difficulty: float
     seed: int
-    ground: np.ndarray | None = None  # the ground feet touch, where hidden relief makes it differ
+    ground: np.ndarray | None = None  # the ground feet touch; ``heights`` itself unless relief is hidden
 
-    @property
-    def contact_heights(self) -> np.ndarray:
-        return self.heights if self.ground is None else self.ground
+    def __post_init__(self) -> None:
+        if self.ground is None:
+            self.ground = self.heights
 
     @property
     def length(self) -> float:
@@ -111,10 +111,10 @@ class TerrainCourse:
 
     def ground_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Height of the ground the feet touch (physics truth: falls are judged on it)."""
-        return _interp(self.contact_heights, self.x_origin, self.y_origin, self.resolution, x, y)
+        return _interp(self.ground, self.x_origin, self.y_origin, self.resolution, x, y)
 
     def ground_at_point(self, x: float, y: float) -> float:
-        return _interp_point(self.contact_heights, self.x_origin, self.y_origin, self.resolution, x, y)
+        return _interp_point(self.ground, self.x_origin, self.y_origin, self.resolution, x, y)
 
     def tile_index(self, x: float) -> int:
         for i, tile in enumerate(self.tiles):
@@ -188,7 +188,9 @@ def build_course(cfg: TerrainConfig, difficulty: float, seed: int,
         tiles.append(Tile(kind, x0, x0 + (nx - 1) * res, col, col + nx - 1, surface.visual, surface.physical))
         col += nx - 1
     heights = np.concatenate(columns, axis=1)
-    ground = _add_relief(heights, tiles, cfg, library, seed) if library is not None else None
+    ground = heights
+    if library is not None:
+        heights, ground = _with_relief(heights, tiles, cfg, library, seed)
     return TerrainCourse(heights, res, 0.0, -cfg.width / 2, tiles, difficulty, seed, ground)
 
 
@@ -206,29 +208,26 @@ def _relief(surfaces: SurfaceLibrary, physical: str) -> float:
     return phys.relief
 
 
-def _add_relief(heights: np.ndarray, tiles: list[Tile], cfg: TerrainConfig, surfaces: SurfaceLibrary,
-                seed: int) -> np.ndarray | None:
-    """Bumps of +-relief (the rough tile's shape, fading at the tile's edges) on tiles whose
-    physical class has relief: in the touched ground always, in the visible one only where
-    the tile looks like its own class. Changes ``heights`` in place there; returns the
-    touched ground, or None where it equals the visible one everywhere."""
+def _with_relief(heights: np.ndarray, tiles: list[Tile], cfg: TerrainConfig, surfaces: SurfaceLibrary,
+                 seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(seen, touched) rasters with bumps of +-relief (the rough tile's shape, fading at the
+    tile's edges) on tiles whose physical class has relief: in the touched ground always, in
+    the seen one only where the tile looks like its own class. Where nothing is hidden both
+    are one array (``heights`` itself when no class has relief)."""
     amplitudes = [_relief(surfaces, t.physical) for t in tiles]
     if not any(amplitudes):
-        return None
+        return heights, heights
     rng = np.random.default_rng([seed, _RELIEF_STREAM])
-    ground = heights.copy()
-    hidden = False
+    seen, touched = heights.copy(), heights.copy()
     for tile, amp in zip(tiles, amplitudes, strict=True):
         if amp == 0:
             continue
         ny, nx = heights.shape[0], tile.col1 - tile.col0 + 1
         bumps = GENERATORS["rough"](rng, ny, nx, cfg.resolution, 0.0, replace(cfg.ranges, rough_amplitude=[amp, amp]))
-        ground[:, tile.col0:tile.col1 + 1] += bumps
+        touched[:, tile.col0:tile.col1 + 1] += bumps
         if tile.visual == tile.physical:
-            heights[:, tile.col0:tile.col1 + 1] += bumps
-        else:
-            hidden = True
-    return ground if hidden else None
+            seen[:, tile.col0:tile.col1 + 1] += bumps
+    return seen, (seen if np.array_equal(seen, touched) else touched)
 
 
 def add_course_to_spec(spec: mujoco.MjSpec, course: TerrainCourse, library: SurfaceLibrary) -> None:
@@ -240,7 +239,7 @@ def add_course_to_spec(spec: mujoco.MjSpec, course: TerrainCourse, library: Surf
     for i, tile in enumerate(course.tiles):
         phys = _physical_class(library, tile.physical)
         cols = slice(tile.col0, tile.col1 + 1)
-        seen, touched = course.heights[:, cols], course.contact_heights[:, cols]
+        seen, touched = course.heights[:, cols], course.ground[:, cols]
         contact = {"priority": 1, "condim": 3, "friction": [phys.friction, 0.005, 0.0001],
                    "solref": list(phys.solref), "solimp": list(phys.solimp), **TERRAIN_CONTACT}
         if np.array_equal(seen, touched):
