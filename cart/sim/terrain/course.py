@@ -234,7 +234,7 @@ def add_course_to_spec(spec: mujoco.MjSpec, course: TerrainCourse, library: Surf
     """One heightfield geom per tile, with its visual class's material and physical contact.
     A tile with hidden relief gets two: the touched ground (named ``tile<i>``, in a geom group
     cameras do not render) and the look (``tile<i>_look``, rendered, never in contact)."""
-    for name in {t.visual for t in course.tiles}:
+    for name in sorted({t.visual for t in course.tiles}):  # sorted: material ids the same in every process
         _add_visual_class(spec, name, library)
     for i, tile in enumerate(course.tiles):
         phys = _physical_class(library, tile.physical)
