@@ -102,14 +102,15 @@ def _validation(cfg: DictConfig, ckpt: Path, out_dir: Path) -> dict[str, float]:
             for k in ("success_rate", "angular_rate_var", "cost")}
 
 
-def run_rounds(cfg: DictConfig, base_model: Path, base_data: Path, run_dir: Path, loggers: list) -> Path:
-    """Every round of ``cfg.aggregate`` from the base model; returns the last round's model.pt."""
+def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir: Path, loggers: list) -> Path:
+    """Every round of ``cfg.aggregate`` from the base model (trained on the ``base_data``
+    directories); returns the last round's model.pt."""
     root = run_dir / "aggregate"
     first = root / "round_00" / "model.pt"
     if not first.exists():
         first.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(base_model, first)
-    current, directories = first, [base_data]
+    current, directories = first, list(base_data)
     for r in range(1, int(cfg.aggregate.rounds) + 1):
         rdir = root / f"round_{r:02d}"
         data_dir = rdir / "data"

@@ -22,7 +22,7 @@ from cart.config.paths import CONF_DIR
 from cart.config.run_record import record_run
 from cart.config.validate import validate_training
 from cart.data.datamodule import CartDataModule
-from cart.data.generation import generate
+from cart.data.generation import generate, generate_fall_data
 from cart.errors import ConfigError, report_errors
 from cart.eval.jsonsafe import json_safe
 from cart.modules.build import build_model
@@ -75,11 +75,11 @@ def check_resumable(path: Path) -> None:
                           "(e.g. <run>/checkpoints/last.ckpt)")
 
 
-def fit(cfg: DictConfig, data_dir: str, loggers: list) -> tuple[CARTModule, dict[str, float], bool]:
-    """Train CART on the dataset in ``data_dir``; the model, its validation metrics, and
+def fit(cfg: DictConfig, data_dirs: list[str], loggers: list) -> tuple[CARTModule, dict[str, float], bool]:
+    """Train CART on the datasets in ``data_dirs``; the model, its validation metrics, and
     whether this was a fast_dev_run (then nothing after training runs)."""
     library = build_library(OmegaConf.to_object(cfg.tss))
-    dm = CartDataModule(data_dir, batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
+    dm = CartDataModule(data_dirs, batch_size=cfg.data.batch_size, val_fraction=cfg.data.val_fraction,
                         num_workers=cfg.data.loader_workers, split_seed=int(cfg.seed),
                         test_fraction=cfg.data.test_fraction, curriculum_epochs=int(cfg.data.curriculum_epochs))
     dm.setup()
@@ -105,19 +105,21 @@ def train(cfg: DictConfig, out_dir: Path) -> dict[str, float]:
     if cfg.ckpt_path:
         check_resumable(Path(cfg.ckpt_path))
     summary = generate(cfg)
+    falls = generate_fall_data(cfg)
+    data_dirs = [summary["dir"], *([falls["dir"]] if falls else [])]
     base = out_dir / "aggregate" / "round_00" / "model.pt"
     loggers = instantiate_all(cfg.logger)
     config = OmegaConf.to_container(cfg, resolve=True)
     if cfg.resume and base.exists():  # the base model is trained: continue with the aggregation rounds
         metrics, fast_dev_run = dict(load_model(base)[1].metrics), False
     else:
-        model, metrics, fast_dev_run = fit(cfg, summary["dir"], loggers)
+        model, metrics, fast_dev_run = fit(cfg, data_dirs, loggers)
         save_model(out_dir / "model.pt", model, config, metrics)
     if cfg.aggregate.rounds and not fast_dev_run:
         from cart.aggregation import run_rounds
 
-        last = run_rounds(cfg, out_dir / "model.pt" if not base.exists() else base, Path(summary["dir"]), out_dir,
-                          loggers)
+        last = run_rounds(cfg, out_dir / "model.pt" if not base.exists() else base, [Path(d) for d in data_dirs],
+                          out_dir, loggers)
         final = json.loads((last.parent / "round.json").read_text()) if last != base else {}
         metrics.update({k: v for k, v in final.items() if k.startswith("aggregate/")})
         model, _ = load_model(last)

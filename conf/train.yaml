@@ -23,6 +23,11 @@ aggregate:  # on-policy data aggregation after training (cart.aggregation); 0 ro
   explore: 0.2  # fraction of a round's decisions that execute a random candidate instead
   epochs: 10  # fine-tuning epochs per round, on the base data plus every round so far
   val_trials: 2  # closed-loop trials per method on validation courses after each round (0: none)
+falls:  # fall-window data beside the base dataset (cart.data.generation.generate_fall_data); 0 samples: off
+  samples: 0  # labelled samples from the decisions just before the nominal command falls
+  window: 4  # decisions labelled per fall, ending with the one during which it falls
+  difficulty_range: [0.6, 0.9]  # where the nominal command falls often
+  max_decisions: 100  # per episode: whole courses, so a fall late in a course counts too
 selection:  # the do-no-harm margin, chosen on validation courses after training (cart.eval.margin)
   margins: []  # J units, e.g. [0.0, 0.02, 0.05, 0.1]; empty: margin 0 (needs model.loss.gain_weight > 0)
   trials: 4  # per margin and scenario (the scenarios of eval: eval.terrains x eval.difficulties)

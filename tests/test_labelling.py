@@ -70,9 +70,9 @@ def test_labelling_leaves_the_executed_trajectory_unchanged():
     cfg = compose("generate", *TINY, "data.max_decisions=5")
     library = build_library(OmegaConf.to_object(cfg.tss))
     data = OmegaConf.to_object(cfg.data)
-    labelled, q_labelled = run_episode(cfg, library, episode_seeds(data, 0, 1), 5, behaviour_chooser(0.5))
+    labelled, q_labelled, *_ = run_episode(cfg, library, episode_seeds(data, 0, 1), 5, behaviour_chooser(0.5))
     executed = iter([s["executed"] for s in labelled])
-    replay, q_replay = run_episode(cfg, library, episode_seeds(data, 0, 1), 5,
+    replay, q_replay, *_ = run_episode(cfg, library, episode_seeds(data, 0, 1), 5,
                                    lambda labels, rng, k, obs: next(executed), label=False, observe=False)
     assert len(replay) == len(labelled)
     np.testing.assert_array_equal(q_labelled, q_replay)
@@ -99,12 +99,12 @@ def test_robust_labels_average_noisy_copies_deterministically():
     cfg = compose("generate", *TINY, "data.max_decisions=2")
     library = build_library(OmegaConf.to_object(cfg.tss))
     data = OmegaConf.to_object(cfg.data)
-    exact, _ = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
+    exact = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
     assert "label_copies" not in dataset_spec(cfg, library)["data"]  # exact-label datasets keep their hashes
     cfg.data.label_copies = 3
-    robust, _ = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
-    again, _ = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
+    robust = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
+    again = run_episode(cfg, library, episode_seeds(data, 0, 0), 2, behaviour_chooser(1.0), observe=False)
     assert dataset_spec(cfg, library)["data"]["label_copies"] == 3
-    assert robust[0]["costs"].shape == exact[0]["costs"].shape
-    assert not np.allclose(robust[0]["costs"], exact[0]["costs"])  # the copies are perturbed
-    np.testing.assert_array_equal(robust[0]["costs"], again[0]["costs"])  # and drawn from the seeds alone
+    assert robust.samples[0]["costs"].shape == exact.samples[0]["costs"].shape
+    assert not np.allclose(robust.samples[0]["costs"], exact.samples[0]["costs"])  # the copies are perturbed
+    np.testing.assert_array_equal(robust.samples[0]["costs"], again.samples[0]["costs"])  # and drawn from the seeds alone

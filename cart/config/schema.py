@@ -300,6 +300,10 @@ class DataConfig:
     # sensor-level noise (eval.noise's levels x label_noise_scale); 1: exact-state labels
     label_copies: int = 1
     label_noise_scale: float = 1.0
+    # > 0: fall-window data: each episode is driven (by the nominal command, or an aggregation
+    # round's model) without labels; if it falls, only its last fall_window decisions up to the
+    # fall are labelled and kept (cart.data.collect.run_fall_window). 0: every decision
+    fall_window: int = 0
     job: int = 0  # multirun sharding: this job writes shards with index % num_jobs == job
     num_jobs: int = 1
     # loading

@@ -114,3 +114,9 @@ def validate_training(cfg: DictConfig) -> None:
     check_range(cfg, "aggregate.explore", 0.0, 1.0)
     check_range(cfg, "aggregate.epochs", 1, 10_000, integer=True)
     check_range(cfg, "aggregate.val_trials", 0, 10_000, integer=True)
+    check_range(cfg, "falls.samples", 0, integer=True)
+    check_range(cfg, "falls.window", 1, 100, integer=True)
+    check_range(cfg, "falls.max_decisions", 1, 10_000, integer=True)
+    lo, hi = cfg.falls.difficulty_range
+    if not 0.0 <= lo <= hi <= 1.0:
+        raise ConfigError(f"falls.difficulty_range={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")

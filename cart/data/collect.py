@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -52,6 +53,17 @@ def behaviour_chooser(p_best: float) -> Chooser:
             return pick
         return int(np.argmin(labels.costs))
 
+    return choose
+
+
+def nominal_chooser(nominal: int) -> Chooser:
+    """Always the nominal candidate: the low-level controller alone (the behaviour whose falls
+    fall-window data is mined from). It needs no observation, so none is rendered for it."""
+
+    def choose(labels: Labels | None, rng: np.random.Generator, k: int, observation: dict | None = None) -> int:
+        return nominal
+
+    choose.observes = False  # type: ignore[attr-defined]
     return choose
 
 
@@ -115,25 +127,65 @@ def _label(ep: Episode, library: SequenceLibrary, data: DataConfig, seeds: Episo
     return ep.brancher.label(library, LABEL_NOISE.scaled(data.label_noise_scale), data.label_copies, rng)
 
 
+class EpisodeRun(NamedTuple):
+    samples: list[dict]
+    qpos: np.ndarray  # the final state's
+    fell: bool  # the executed trajectory fell (during the last decision it executed)
+    decisions: int  # decisions executed after the warm-up
+
+
 def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, max_samples: int,
-                choose: Chooser, label: bool = True, observe: bool = True) -> tuple[list[dict], np.ndarray]:
-    """Samples of one episode (at most ``max_samples``) and the final qpos."""
+                choose: Chooser, label: bool = True, observe: bool = True,
+                keep: Callable[[int], bool] | None = None) -> EpisodeRun:
+    """Samples of one episode (at most ``max_samples``). With ``keep``, only the decisions it
+    accepts (by index) are observed, labelled and kept; every decision is still executed."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
     ep = Episode(cfg, library, seeds)
     for _ in range(data.warmup_decisions):
         ep.act(1.0, 0.0)
     samples: list[dict] = []
+    step = 0
     for step in range(data.max_decisions):
         if ep.done or len(samples) >= max_samples:
             break
-        sample = ep.observe() if observe else {}
-        labels = _label(ep, library, data, seeds, step) if label else None
+        kept = keep is None or keep(step)
+        sample = ep.observe() if observe and kept else {}
+        labels = _label(ep, library, data, seeds, step) if label and kept else None
         k = choose(labels, seeds.behaviour, library.size, sample)
         if labels is not None:
             sample.update(costs=labels.costs, cost_terms=labels.terms, fell=labels.fell)
-        sample.update(executed=k, step=step, difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
-        samples.append(sample)
+        if kept:
+            sample.update(executed=k, step=step, difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
+            samples.append(sample)
         alpha, dh = library.sequences[k, 0]
         ep.act(float(alpha), float(dh))
+    else:
+        step = data.max_decisions
     ep.task.close()
-    return samples, ep.data.qpos.copy()
+    return EpisodeRun(samples, ep.data.qpos.copy(), bool(ep.task.fell), step)
+
+
+def run_fall_window(cfg: DictConfig, library: SequenceLibrary, seeds_of: Callable[[], EpisodeSeeds], window: int,
+                    max_samples: int, choose: Chooser) -> list[dict]:
+    """The labelled samples of the last ``window`` decisions before the behaviour falls, ending
+    with the decision during which it falls; none if it does not fall within ``data.max_decisions``.
+
+    Falls are rare in data labelled along whole episodes, yet they are what a closed-loop
+    selector must prevent: here the episode is driven once unlabelled to find the fall, then
+    again with the same executed candidates, labelling only the states just before it (where
+    the choice decides whether the robot stays up). ``seeds_of`` makes the same seeds twice.
+    """
+    data: DataConfig = OmegaConf.to_object(cfg.data)
+    first = run_episode(cfg, library, seeds_of(), data.max_decisions, choose, label=False,
+                        observe=getattr(choose, "observes", True))
+    if not first.fell or not first.samples:
+        return []
+    executed = [s["executed"] for s in first.samples]
+    start = max(0, len(executed) - min(window, max_samples))
+    replay = iter(executed)
+    again = run_episode(cfg, library, seeds_of(), max_samples, lambda labels, rng, k, obs: next(replay),
+                        keep=lambda step: step >= start)
+    if not again.fell or again.decisions != first.decisions:  # labelling must leave the trajectory alone
+        raise RuntimeError(f"fall window: the replayed episode (terrain seed {first.samples[0]['terrain_seed']}) "
+                           "did not fall where the first drive did")
+    return again.samples

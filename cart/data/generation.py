@@ -19,12 +19,12 @@ from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 from tqdm import tqdm
 
 from cart.config.schema import DataConfig
 from cart.config.validate import validate_labelling, warn
-from cart.data.collect import Chooser, behaviour_chooser, episode_seeds, run_episode
+from cart.data.collect import Chooser, behaviour_chooser, episode_seeds, nominal_chooser, run_episode, run_fall_window
 from cart.data.cost import validate_cost
 from cart.data.shards import DatasetError, open_shard, sha256_file, write_shard
 from cart.errors import ConfigError
@@ -35,6 +35,7 @@ MANIFEST = "manifest.json"
 CONFIG = "config.json"
 _EPISODES_PER_SHARD = 10_000  # episode ids are shard * this + index: unique across shards
 MAX_EMPTY_EPISODES = 5  # consecutive episodes without a sample: the config cannot yield any
+MAX_EPISODES_WITHOUT_FALL = 200  # the same for fall-window data, where an episode that does not fall is normal
 
 
 def _container(node: DictConfig) -> dict:
@@ -87,6 +88,8 @@ def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     keep = ("seed", "shard_size", "difficulty_range", "max_decisions", "warmup_decisions", "p_best")
     if data.label_copies > 1:  # only then: exact-label datasets keep the hashes they always had
         keep += ("label_copies", "label_noise_scale")
+    if data.fall_window:  # as label_copies
+        keep += ("fall_window",)
     return {
         "robot": _container(cfg.robot), "terrain": _terrain_spec(cfg), "surfaces": _surfaces_spec(cfg),
         "controller": _controller_spec(cfg), "physics": _container(cfg.physics), "task": _container(cfg.task),
@@ -111,6 +114,7 @@ def validate_data(cfg: DictConfig) -> DataConfig:
               ("data.num_samples", data.num_samples >= 1, ">= 1"), ("data.shard_size", data.shard_size >= 1, ">= 1"),
               ("data.workers", data.workers >= 1, ">= 1"), ("data.max_decisions", data.max_decisions >= 1, ">= 1"),
               ("data.p_best", 0.0 <= data.p_best <= 1.0, "in [0, 1]"),
+              ("data.fall_window", data.fall_window >= 0, ">= 0 (0: label every decision)"),
               ("data.curriculum_epochs", data.curriculum_epochs >= 0, ">= 0"),
               ("data.num_jobs", data.num_jobs >= 1, ">= 1"),
               ("data.job", 0 <= data.job < data.num_jobs, "in [0, data.num_jobs)")]
@@ -241,24 +245,35 @@ def generate_shard(cfg: DictConfig, shard: int, directory: str, behaviour: Calla
                    stream: int = 0) -> tuple[int, str]:
     """Generate shard ``shard`` and return (shard, sha256). ``behaviour`` builds the chooser of
     executed candidates in the worker (default: the labelled-best / random mix); ``stream``
-    selects another set of courses (see :func:`episode_seeds`)."""
+    selects another set of courses (see :func:`episode_seeds`). With ``data.fall_window`` > 0
+    only the decisions before the behaviour's falls are labelled (default behaviour: nominal)."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
     path = shard_path(Path(directory), shard)
     library = build_library(OmegaConf.to_object(cfg.tss))
-    choose = behaviour() if behaviour is not None else behaviour_chooser(data.p_best)
+    if behaviour is not None:
+        choose = behaviour()
+    else:
+        choose = nominal_chooser(library.nominal_index) if data.fall_window else behaviour_chooser(data.p_best)
     samples: list[dict] = []
     episode, empty = 0, 0
     while len(samples) < data.shard_size:
         if episode >= _EPISODES_PER_SHARD:
             raise ConfigError(f"data: shard {shard} needs more than {_EPISODES_PER_SHARD} episodes for "
                               f"{data.shard_size} samples; lower data.shard_size or raise data.max_decisions")
-        seeds = episode_seeds(data, shard, episode, stream)
-        new, _ = run_episode(cfg, library, seeds, data.shard_size - len(samples), choose)
+        remaining = data.shard_size - len(samples)
+        if data.fall_window:
+            new = run_fall_window(cfg, library, lambda e=episode: episode_seeds(data, shard, e, stream),
+                                  data.fall_window, remaining, choose)
+        else:
+            new = run_episode(cfg, library, episode_seeds(data, shard, episode, stream), remaining, choose).samples
         for s in new:
             s["episode"] = shard * _EPISODES_PER_SHARD + episode
         samples += new
         empty = 0 if new else empty + 1
-        if empty >= MAX_EMPTY_EPISODES:
+        if data.fall_window and empty >= MAX_EPISODES_WITHOUT_FALL:
+            raise ConfigError(f"data.fall_window={data.fall_window}: the behaviour fell in none of {empty} episodes "
+                              "in a row; raise data.difficulty_range or data.max_decisions")
+        if not data.fall_window and empty >= MAX_EMPTY_EPISODES:
             raise ConfigError(f"data: no sample in {empty} episodes in a row: episodes end before the first "
                               "decision; check physics.timestep / data.warmup_decisions / difficulty range")
         if _progress is not None:
@@ -320,6 +335,28 @@ def generate(cfg: DictConfig, progress: bool = True, behaviour: Callable[[], Cho
                 "pending_shards": num_shards - len(checksums)}
     manifest_sha = write_manifest(directory, digest, library, data, checksums)
     return {"dir": str(directory), "samples": data.shard_size * num_shards, "manifest_sha256": manifest_sha}
+
+
+FALL_STREAM = 2_000  # fall-window courses: disjoint from the base dataset's (0) and the rounds' (1000 + r)
+
+
+def fall_data_config(cfg: DictConfig) -> DictConfig:
+    """The config of the run's fall-window dataset (``falls.*`` over ``data.*``): its own
+    directory (``<data.dir>-falls`` where data.dir is set), course stream and hash."""
+    run = cfg.copy()
+    falls = cfg.falls
+    with open_dict(run):
+        run.data.update(num_samples=int(falls.samples), fall_window=int(falls.window),
+                        difficulty_range=list(falls.difficulty_range), max_decisions=int(falls.max_decisions),
+                        dir=f"{cfg.data.dir}-falls" if cfg.data.dir else None)
+    return run
+
+
+def generate_fall_data(cfg: DictConfig, progress: bool = True) -> dict | None:
+    """The fall-window dataset beside the base one (``falls.samples`` > 0), else None."""
+    if not int(cfg.falls.samples):
+        return None
+    return generate(fall_data_config(cfg), progress, stream=FALL_STREAM, extra_spec={"course_stream": FALL_STREAM})
 
 
 def _run_shards(cfg: DictConfig, shards: list[int], directory: Path, data: DataConfig, progress: bool,
