@@ -34,6 +34,8 @@ def run(module: str, *overrides: str, cwd=ROOT) -> subprocess.CompletedProcess:
     ("cart.sim.walk", ["data.batch_size=4"], "data"),  # a key the command does not have
     ("cart.train", ["model.loss.standardise=weird"], "model.loss.standardise='weird'"),
     ("cart.train", ["model.scorer.hidden=abc"], "model: cannot build"),
+    ("cart.train", ["falls.window=0"], "falls.window=0"),
+    ("cart.generate", ["data.fall_window=-1"], "data.fall_window=-1"),
 ])
 def test_bad_value_is_one_line_with_status_2(module, overrides, needle, tmp_path):
     if module == "cart.train":

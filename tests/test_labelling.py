@@ -107,4 +107,5 @@ def test_robust_labels_average_noisy_copies_deterministically():
     assert dataset_spec(cfg, library)["data"]["label_copies"] == 3
     assert robust.samples[0]["costs"].shape == exact.samples[0]["costs"].shape
     assert not np.allclose(robust.samples[0]["costs"], exact.samples[0]["costs"])  # the copies are perturbed
-    np.testing.assert_array_equal(robust.samples[0]["costs"], again.samples[0]["costs"])  # and drawn from the seeds alone
+    # and drawn from the seeds alone
+    np.testing.assert_array_equal(robust.samples[0]["costs"], again.samples[0]["costs"])
