@@ -7,6 +7,10 @@ usual shard format (config hash, manifest, verified resume), then fine-tunes the
 the base dataset plus every round so far. Each round ends with closed-loop trials on the
 validation courses and the offline metrics, logged to every logger with step = round.
 
+With ``aggregate.fall_window`` > 0 a round labels only the decisions just before the model's
+own falls (fall-window data, :func:`cart.data.collect.run_fall_window`), on courses drawn as
+``falls.*`` says: the states where the model's choice decided a fall.
+
 Layout (``<run>/aggregate/``): ``round_00/model.pt`` is the base model; round r >= 1 holds
 ``data/`` (its samples), ``model.pt``, ``validation/`` (trials) and ``round.json`` (its
 metrics), written last. A round with ``round.json`` is done; a rerun after a kill resumes
@@ -120,6 +124,10 @@ def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir
         round_cfg = cfg.copy()
         with open_dict(round_cfg):
             round_cfg.data.update(dir=str(data_dir), num_samples=int(cfg.aggregate.samples), num_jobs=1, job=0)
+            if int(cfg.aggregate.fall_window):  # the model's own falls, on the fall-window courses (falls.*)
+                round_cfg.data.update(fall_window=int(cfg.aggregate.fall_window),
+                                      difficulty_range=list(cfg.falls.difficulty_range),
+                                      max_decisions=int(cfg.falls.max_decisions))
         behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore)}
         summary = generate(round_cfg, behaviour=functools.partial(model_chooser, str(current),
                                                                   float(cfg.aggregate.explore)),

@@ -23,6 +23,7 @@ aggregate:  # on-policy data aggregation after training (cart.aggregation); 0 ro
   explore: 0.2  # fraction of a round's decisions that execute a random candidate instead
   epochs: 10  # fine-tuning epochs per round, on the base data plus every round so far
   val_trials: 2  # closed-loop trials per method on validation courses after each round (0: none)
+  fall_window: 0  # > 0: label only this many decisions up to each of the model's own falls (courses: falls.*)
 falls:  # fall-window data beside the base dataset (cart.data.generation.generate_fall_data); 0 samples: off
   samples: 0  # labelled samples from the decisions just before the nominal command falls
   window: 4  # decisions labelled per fall, ending with the one during which it falls

@@ -114,6 +114,7 @@ def validate_training(cfg: DictConfig) -> None:
     check_range(cfg, "aggregate.explore", 0.0, 1.0)
     check_range(cfg, "aggregate.epochs", 1, 10_000, integer=True)
     check_range(cfg, "aggregate.val_trials", 0, 10_000, integer=True)
+    check_range(cfg, "aggregate.fall_window", 0, 100, integer=True)
     check_range(cfg, "falls.samples", 0, integer=True)
     check_range(cfg, "falls.window", 1, 100, integer=True)
     check_range(cfg, "falls.max_decisions", 1, 10_000, integer=True)
