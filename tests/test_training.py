@@ -248,3 +248,20 @@ def test_aggregation_rounds_append_on_policy_samples_and_resume_after_a_kill(tmp
     for r in (1, 2):
         name = f"aggregate/round_{r:02d}/data/manifest.json"
         assert (cut / name).read_text() == (whole / name).read_text()
+
+
+@pytest.mark.slow
+def test_fall_window_data_beside_the_base_and_in_aggregation_rounds(tmp_path):
+    run = tmp_path / "run"
+    out = last_json(run_train(tmp_path, *AGGREGATE, "terrain=hard4", "aggregate.rounds=1", "aggregate.fall_window=2",
+                              "aggregate.val_trials=0", "falls.samples=3", "falls.window=3",
+                              "falls.difficulty_range=[0.8,0.8]", f"hydra.run.dir={run}"))
+    assert out["aggregate/samples"] == 6 + 3 + 3  # the base, the fall-window data and the round, all trained on
+    falls = [d for d in (tmp_path / "data").iterdir()
+             if json.loads((d / "config.json").read_text())["spec"]["data"].get("fall_window")]
+    assert len(falls) == 1
+    spec = json.loads((falls[0] / "config.json").read_text())["spec"]
+    assert spec["data"]["fall_window"] == 3 and spec["data"]["difficulty_range"] == [0.8, 0.8]
+    assert spec["course_stream"] == 2_000
+    round_spec = json.loads((run / "aggregate" / "round_01" / "data" / "config.json").read_text())["spec"]
+    assert round_spec["data"]["fall_window"] == 2 and round_spec["aggregation"]["round"] == 1
