@@ -33,7 +33,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from cart.data.datamodule import CartDataModule
-from cart.data.generation import generate
+from cart.data.generation import fall_window_data, generate
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
 from cart.modules.model_io import load_model, save_model
@@ -125,9 +125,7 @@ def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir
         with open_dict(round_cfg):
             round_cfg.data.update(dir=str(data_dir), num_samples=int(cfg.aggregate.samples), num_jobs=1, job=0)
             if int(cfg.aggregate.fall_window):  # the model's own falls, on the fall-window courses (falls.*)
-                round_cfg.data.update(fall_window=int(cfg.aggregate.fall_window),
-                                      difficulty_range=list(cfg.falls.difficulty_range),
-                                      max_decisions=int(cfg.falls.max_decisions))
+                round_cfg.data.update(fall_window_data(cfg, cfg.aggregate.fall_window))
         behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore)}
         summary = generate(round_cfg, behaviour=functools.partial(model_chooser, str(current),
                                                                   float(cfg.aggregate.explore)),

@@ -27,6 +27,13 @@ def number(cfg: DictConfig, key: str) -> float:
     return value
 
 
+def check_unit_interval(key: str, pair) -> None:
+    """A [lo, hi] range inside [0, 1] (difficulty ranges)."""
+    lo, hi = pair
+    if not 0.0 <= lo <= hi <= 1.0:
+        raise ConfigError(f"{key}={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")
+
+
 def check_range(cfg: DictConfig, key: str, lo: float | None = None, hi: float | None = None,
                 strict_lo: bool = False, strict_hi: bool = False, integer: bool = False) -> float:
     value = number(cfg, key)
@@ -118,6 +125,4 @@ def validate_training(cfg: DictConfig) -> None:
     check_range(cfg, "falls.samples", 0, integer=True)
     check_range(cfg, "falls.window", 1, 100, integer=True)
     check_range(cfg, "falls.max_decisions", 1, 10_000, integer=True)
-    lo, hi = cfg.falls.difficulty_range
-    if not 0.0 <= lo <= hi <= 1.0:
-        raise ConfigError(f"falls.difficulty_range={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")
+    check_unit_interval("falls.difficulty_range", cfg.falls.difficulty_range)

@@ -144,7 +144,7 @@ def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, 
     for _ in range(data.warmup_decisions):
         ep.act(1.0, 0.0)
     samples: list[dict] = []
-    step = 0
+    decisions = 0
     for step in range(data.max_decisions):
         if ep.done or len(samples) >= max_samples:
             break
@@ -159,10 +159,9 @@ def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, 
             samples.append(sample)
         alpha, dh = library.sequences[k, 0]
         ep.act(float(alpha), float(dh))
-    else:
-        step = data.max_decisions
+        decisions += 1
     ep.task.close()
-    return EpisodeRun(samples, ep.data.qpos.copy(), bool(ep.task.fell), step)
+    return EpisodeRun(samples, ep.data.qpos.copy(), bool(ep.task.fell), decisions)
 
 
 def run_fall_window(cfg: DictConfig, library: SequenceLibrary, seeds_of: Callable[[], EpisodeSeeds], window: int,

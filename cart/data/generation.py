@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from tqdm import tqdm
 
 from cart.config.schema import DataConfig
-from cart.config.validate import validate_labelling, warn
+from cart.config.validate import check_unit_interval, validate_labelling, warn
 from cart.data.collect import Chooser, behaviour_chooser, episode_seeds, nominal_chooser, run_episode, run_fall_window
 from cart.data.cost import validate_cost
 from cart.data.shards import DatasetError, open_shard, sha256_file, write_shard
@@ -35,7 +35,7 @@ MANIFEST = "manifest.json"
 CONFIG = "config.json"
 _EPISODES_PER_SHARD = 10_000  # episode ids are shard * this + index: unique across shards
 MAX_EMPTY_EPISODES = 5  # consecutive episodes without a sample: the config cannot yield any
-MAX_EPISODES_WITHOUT_FALL = 200  # the same for fall-window data, where an episode that does not fall is normal
+MAX_EPISODES_WITHOUT_FALL = 200  # the same for fall-window data
 
 
 def _container(node: DictConfig) -> dict:
@@ -121,9 +121,7 @@ def validate_data(cfg: DictConfig) -> DataConfig:
     for key, ok, allowed in checks:
         if not ok:
             raise ConfigError(f"{key}={OmegaConf.select(cfg, key)}: must be {allowed}")
-    lo, hi = data.difficulty_range
-    if not 0.0 <= lo <= hi <= 1.0:
-        raise ConfigError(f"data.difficulty_range={[lo, hi]}: must satisfy 0 <= lo <= hi <= 1")
+    check_unit_interval("data.difficulty_range", data.difficulty_range)
     validate_cost(OmegaConf.to_object(cfg.cost))
     check_controller_accepts(cfg)
     return data
@@ -254,6 +252,14 @@ def generate_shard(cfg: DictConfig, shard: int, directory: str, behaviour: Calla
         choose = behaviour()
     else:
         choose = nominal_chooser(library.nominal_index) if data.fall_window else behaviour_chooser(data.p_best)
+    if data.fall_window:  # an episode that does not fall is normal there
+        limit = MAX_EPISODES_WITHOUT_FALL
+        why_empty = (f"data.fall_window={data.fall_window}: the behaviour fell in none of {limit} episodes in a row; "
+                     "raise data.difficulty_range or data.max_decisions")
+    else:
+        limit = MAX_EMPTY_EPISODES
+        why_empty = (f"data: no sample in {limit} episodes in a row: episodes end before the first decision; "
+                     "check physics.timestep / data.warmup_decisions / difficulty range")
     samples: list[dict] = []
     episode, empty = 0, 0
     while len(samples) < data.shard_size:
@@ -270,12 +276,8 @@ def generate_shard(cfg: DictConfig, shard: int, directory: str, behaviour: Calla
             s["episode"] = shard * _EPISODES_PER_SHARD + episode
         samples += new
         empty = 0 if new else empty + 1
-        if data.fall_window and empty >= MAX_EPISODES_WITHOUT_FALL:
-            raise ConfigError(f"data.fall_window={data.fall_window}: the behaviour fell in none of {empty} episodes "
-                              "in a row; raise data.difficulty_range or data.max_decisions")
-        if not data.fall_window and empty >= MAX_EMPTY_EPISODES:
-            raise ConfigError(f"data: no sample in {empty} episodes in a row: episodes end before the first "
-                              "decision; check physics.timestep / data.warmup_decisions / difficulty range")
+        if empty >= limit:
+            raise ConfigError(why_empty)
         if _progress is not None:
             _progress.put(len(new))
         episode += 1
@@ -340,15 +342,20 @@ def generate(cfg: DictConfig, progress: bool = True, behaviour: Callable[[], Cho
 FALL_STREAM = 2_000  # fall-window courses: disjoint from the base dataset's (0) and the rounds' (1000 + r)
 
 
+def fall_window_data(cfg: DictConfig, window: int) -> dict:
+    """``data.*`` values that make a dataset fall-window data on the courses ``falls.*`` names
+    (the run's fall-window dataset, and aggregation rounds with ``aggregate.fall_window``)."""
+    return {"fall_window": int(window), "difficulty_range": list(cfg.falls.difficulty_range),
+            "max_decisions": int(cfg.falls.max_decisions)}
+
+
 def fall_data_config(cfg: DictConfig) -> DictConfig:
     """The config of the run's fall-window dataset (``falls.*`` over ``data.*``): its own
     directory (``<data.dir>-falls`` where data.dir is set), course stream and hash."""
     run = cfg.copy()
-    falls = cfg.falls
     with open_dict(run):
-        run.data.update(num_samples=int(falls.samples), fall_window=int(falls.window),
-                        difficulty_range=list(falls.difficulty_range), max_decisions=int(falls.max_decisions),
-                        dir=f"{cfg.data.dir}-falls" if cfg.data.dir else None)
+        run.data.update(num_samples=int(cfg.falls.samples), dir=f"{cfg.data.dir}-falls" if cfg.data.dir else None,
+                        **fall_window_data(cfg, cfg.falls.window))
     return run
 
 
