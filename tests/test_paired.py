@@ -131,3 +131,20 @@ def test_training_only_options_keep_an_evaluations_fingerprint():
                                "model.loss.fall_weight=2.0")) == base
     for changed in ("data.warmup_decisions=2", "task.speed=0.5", "tss.seq_len=4", "controller.period=0.4"):
         assert fingerprint(compose("evaluate", changed)) != base, changed
+
+
+def test_distance_gain_is_paired_and_reaches_the_verdict():
+    from cart.eval.paired import verdict
+
+    # neither method crosses; cart walks 1.5 m further on every course, however long the course
+    course = np.array([2.0, 6.0, 3.5, 9.0, 4.0, 2.5])
+    rows = [{**r, "distance": d} for r, d in zip(_rows("cart", [0] * 6, [1.0] * 6), course + 1.5, strict=True)]
+    rows += [{**r, "distance": d} for r, d in zip(_rows("nominal", [0] * 6, [1.0] * 6), course, strict=True)]
+    cmp = paired_comparison(rows, "cart", "nominal", np.random.default_rng(0), 300)
+    assert cmp["distance_gain_m"] == pytest.approx(1.5) and cmp["distance_gain_ci95"] == pytest.approx([1.5, 1.5])
+    assert cmp["distance_significant"] and not cmp["success_significant"]
+    assert "distance walked +1.50 m" in verdict(cmp, "cart", "nominal")
+    # rows without distances (older trial stores) give the other statistics only
+    bare = paired_comparison(_rows("cart", [1, 0], [1.0, 1.0]) + _rows("nominal", [0, 0], [1.0, 1.0]), "cart",
+                             "nominal", np.random.default_rng(0), 10)
+    assert "distance_gain_m" not in bare and "distance walked" not in verdict(bare, "cart", "nominal")

@@ -340,6 +340,7 @@ def generate(cfg: DictConfig, progress: bool = True, behaviour: Callable[[], Cho
 
 
 FALL_STREAM = 2_000  # fall-window courses: disjoint from the base dataset's (0) and the rounds' (1000 + r)
+PROBE_STREAM = 3_000  # offline probe courses (cart.eval.offline_probe): no training data comes from them
 
 
 def fall_window_data(cfg: DictConfig, window: int) -> dict:

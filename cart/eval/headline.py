@@ -1,9 +1,10 @@
 """The headline closed-loop numbers of CART against nominal (benchmarks/closed_loop.py).
 
 Pooled over the scenarios and per terrain: success per method; CART's paired success gain
-over nominal with its 95 % CI; the paper's average improvement of angular-rate variance;
-the share of the nominal-to-oracle rollout-cost gap CART closes, against the robust oracle
-(the reachable target) and the exact one; completion time over successes relative to nominal.
+over nominal with its 95 % CI, and its paired gain in distance walked before a fall; the
+paper's average improvement of angular-rate variance; the share of the nominal-to-oracle
+rollout-cost gap CART closes, against the robust oracle (the reachable target) and the exact
+one; completion time over successes relative to nominal.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def headline(rows: list[dict], method: str = "cart", seed: int = 0, n_boot: int 
             "rate_var_improvement": average_improvement([s["nominal"]["angular_rate_var"]],
                                                         s[method]["angular_rate_var"]),
             "rate_var_ratio_ci95": cmp["rate_var_ratio_ci95"],
+            **{k: cmp[k] for k in ("distance_gain_m", "distance_gain_ci95") if k in cmp},
             "gap_closed": gap_closed(s, method, "robust_oracle"), "gap_closed_exact": gap_closed(s, method, "oracle"),
             "time_ratio": s[method]["time"] / s["nominal"]["time"],
             "cost": {m: v["cost"] for m, v in s.items()},

@@ -19,6 +19,11 @@ def success_gain_pts(a: np.ndarray, b: np.ndarray) -> float:
     return float(100.0 * np.mean(a - b))
 
 
+def mean_difference(a: np.ndarray, b: np.ndarray) -> float:
+    """mean(a - b), in the inputs' units (e.g. metres walked before a fall or the course's end)."""
+    return float(np.mean(a - b))
+
+
 def mean_ratio(a: np.ndarray, b: np.ndarray) -> float:
     """mean(a) / mean(b): below 1 when ``a`` is lower (e.g. less angular-rate variance)."""
     den = float(np.mean(b))
@@ -56,15 +61,22 @@ def pairs(rows: list[dict], method: str, baseline: str, key: str) -> tuple[np.nd
 def paired_comparison(rows: list[dict], method: str, baseline: str, rng: np.random.Generator,
                       n_boot: int = 1000) -> dict:
     """Success gain (points) and angular-rate-variance ratio of ``method`` over ``baseline``
-    with paired 95 % CIs and whether each differs significantly (the CI excludes 0 or 1)."""
+    with paired 95 % CIs and whether each differs significantly (the CI excludes 0 or 1);
+    where the rows hold ``distance``, also the metres walked further before a fall (or the
+    course's end): progress on courses that neither method crosses, which success cannot show."""
     sa, sb = pairs(rows, method, baseline, "success")
     gain, glo, ghi = paired_bootstrap(sa, sb, success_gain_pts, rng, n_boot)
     va, vb = pairs(rows, method, baseline, "angular_rate_var")
     ratio, rlo, rhi = paired_bootstrap(va, vb, mean_ratio, rng, n_boot)
-    return {"courses": int(sa.size), "success_gain_pts": gain, "success_gain_ci95": [glo, ghi],
-            "success_significant": bool(glo > 0 or ghi < 0),
-            "rate_var_ratio": ratio, "rate_var_ratio_ci95": [rlo, rhi],
-            "rate_var_significant": bool(rlo > 1 or rhi < 1)}
+    out = {"courses": int(sa.size), "success_gain_pts": gain, "success_gain_ci95": [glo, ghi],
+           "success_significant": bool(glo > 0 or ghi < 0),
+           "rate_var_ratio": ratio, "rate_var_ratio_ci95": [rlo, rhi],
+           "rate_var_significant": bool(rlo > 1 or rhi < 1)}
+    if rows and all("distance" in r for r in rows):
+        da, db = pairs(rows, method, baseline, "distance")
+        dist, dlo, dhi = paired_bootstrap(da, db, mean_difference, rng, n_boot)
+        out.update(distance_gain_m=dist, distance_gain_ci95=[dlo, dhi], distance_significant=bool(dlo > 0 or dhi < 0))
+    return out
 
 
 def verdict(cmp: dict, method: str, baseline: str) -> str:
@@ -73,5 +85,11 @@ def verdict(cmp: dict, method: str, baseline: str) -> str:
     r, (rlo, rhi) = cmp["rate_var_ratio"], cmp["rate_var_ratio_ci95"]
     s = ("significantly higher" if glo > 0 else "significantly lower" if ghi < 0 else "not significantly different")
     v = ("significantly lower" if rhi < 1 else "significantly higher" if rlo > 1 else "not significantly different")
-    return (f"{method} vs {baseline} over {cmp['courses']} paired courses: success {g:+.1f} points "
-            f"(95 % CI {glo:+.1f} to {ghi:+.1f}), {s}; angular-rate variance x{r:.2f} ({rlo:.2f}-{rhi:.2f}), {v}.")
+    text = (f"{method} vs {baseline} over {cmp['courses']} paired courses: success {g:+.1f} points "
+            f"(95 % CI {glo:+.1f} to {ghi:+.1f}), {s}; angular-rate variance x{r:.2f} ({rlo:.2f}-{rhi:.2f}), {v}")
+    if "distance_gain_m" in cmp:
+        d, (dlo, dhi) = cmp["distance_gain_m"], cmp["distance_gain_ci95"]
+        w = ("significantly further" if dlo > 0 else "significantly shorter" if dhi < 0
+             else "not significantly different")
+        text += f"; distance walked {d:+.2f} m ({dlo:+.2f} to {dhi:+.2f}), {w}"
+    return text + "."
