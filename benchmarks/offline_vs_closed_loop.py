@@ -75,7 +75,19 @@ def read_ablation(stem: str) -> dict:
     missing = [name for name, v in variants.items() if not Path(v["ckpt"]).is_file()]
     if missing:
         raise ConfigError(f"ablation={stem}: checkpoints not on this machine for {missing}")
-    return variants
+    return distinct_rules(variants)
+
+
+def distinct_rules(variants: dict) -> dict:
+    """One variant per decision rule (checkpoint, margin): a table may name the stored margin
+    twice (``NAME=CKPT`` and ``NAME=CKPT@MARGIN``), and a repeat would count twice in a correlation."""
+    seen, out = set(), {}
+    for name, v in variants.items():
+        rule = (str(Path(v["ckpt"]).resolve()), round(float(v["margin"]), 9))
+        if rule not in seen:
+            seen.add(rule)
+            out[name] = v
+    return out
 
 
 def plot(path: Path, table: dict, correlations: dict) -> None:
