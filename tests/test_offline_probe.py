@@ -128,7 +128,8 @@ def test_the_benchmark_names_a_bad_argument():
         bench.parse(["probe.samples=3"])
     with pytest.raises(ConfigError, match="not a closed-loop ablation result"):
         bench.read_ablation("no_such_result")
-    rules = bench.distinct_rules({"a": {"ckpt": "m.pt", "margin": 0.05}, "a_margin5": {"ckpt": "./m.pt", "margin": 0.05},
+    rules = bench.distinct_rules({"a": {"ckpt": "m.pt", "margin": 0.05},
+                                  "a_margin5": {"ckpt": "./m.pt", "margin": 0.05},
                                   "a_margin0": {"ckpt": "m.pt", "margin": 0.0}})
     assert list(rules) == ["a", "a_margin0"]  # the stored margin named twice counts once
     out, stem, probe, overrides = bench.parse(["ablation=abl", "probe.difficulty=0.8"])
