@@ -5,7 +5,8 @@ courses of the four hard terrains. Writes benchmarks/results/closed_loop.json.
     python benchmarks/closed_loop.py ckpt=outputs/train/<closed_loop run>/model.pt [eval.trials=50] [KEY=VALUE ...]
 
 Any key of conf/evaluate.yaml can be overridden. Trials go to benchmarks/results/closed_loop_run/
-(or ``out=DIR``) and resume there: rerun the same command to continue.
+(or ``out=DIR``) and resume there: rerun the same command to continue. ``result=STEM`` writes
+benchmarks/results/STEM.json instead (another model's table beside the headline).
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes,slope_up,slope_down]", 
 
 def main(argv: list[str]) -> dict:
     out, overrides = split_out(argv, RESULTS / "closed_loop_run")
+    stem = next((a.split("=", 1)[1] for a in overrides if a.startswith("result=")), "closed_loop")
+    overrides = [a for a in overrides if not a.startswith("result=")]
     cfg = evaluation_config([*DEFAULTS, *overrides])
     if not cfg.ckpt:
         raise ConfigError("ckpt: the closed_loop model is required (python train.py experiment=closed_loop)")
@@ -33,7 +36,7 @@ def main(argv: list[str]) -> dict:
     result = {"command": shlex.join(["python", "benchmarks/closed_loop.py", *argv]), "run_dir": str(out),
               "trials_per_terrain": int(cfg.eval.trials), "difficulty": list(cfg.eval.difficulties),
               **headline_with_terrains(rows, n_boot=int(cfg.eval.bootstrap))}
-    return write_result("closed_loop", result)
+    return write_result(stem, result)
 
 
 if __name__ == "__main__":

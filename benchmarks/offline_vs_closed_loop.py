@@ -39,7 +39,7 @@ from cart.tss import build_library
 
 CLOSED_LOOP = ("success_gain_pts", "distance_gain_m", "rate_var_improvement")  # paired, against nominal
 PLOTTED = (("falls", "fall_regret"), ("falls", "falls_vs_nominal"), ("episodes", "regret"),
-           ("episodes", "spearman"))
+           ("episodes", "deviates"))
 PROBE_DEFAULTS = {"samples": 320, "difficulty": 0.7, "window": 4}
 
 
@@ -91,19 +91,23 @@ def distinct_rules(variants: dict) -> dict:
 
 
 def plot(path: Path, table: dict, correlations: dict) -> None:
-    fig = Figure(figsize=(3.4 * len(PLOTTED), 3.2))
-    axes = fig.subplots(1, len(PLOTTED), sharey=True, squeeze=False)[0]
-    gains = [v["closed_loop"]["success_gain_pts"] for v in table.values()]
-    for ax, (probe, key) in zip(axes, PLOTTED, strict=True):
-        ax.scatter([v["offline"][probe][key] for v in table.values()], gains, s=18)
-        c = correlations[probe][key]["success_gain_pts"]
-        ax.set_title(f"{probe}: {key}\nrho {c['spearman']:+.2f} [{c['spearman_ci95'][0]:+.2f}, "
-                     f"{c['spearman_ci95'][1]:+.2f}]", fontsize=9)
-        ax.set_xlabel(key)
-        ax.axhline(0.0, color="grey", lw=0.6)
-    axes[0].set_ylabel("closed-loop success gain over nominal (points)")
+    """A row per closed-loop quantity, a column per offline metric; rho and its CI in each title."""
+    rows = (("success_gain_pts", "success gain (points)"), ("rate_var_improvement", "rate-var. improvement (%)"))
+    fig = Figure(figsize=(3.3 * len(PLOTTED), 3.0 * len(rows)))
+    axes = fig.subplots(len(rows), len(PLOTTED), sharey="row", squeeze=False)
+    for r, (quantity, label) in enumerate(rows):
+        ys = [v["closed_loop"][quantity] for v in table.values()]
+        for ax, (probe, key) in zip(axes[r], PLOTTED, strict=True):
+            ax.scatter([v["offline"][probe][key] for v in table.values()], ys, s=16)
+            c = correlations[probe][key][quantity]
+            ax.set_title(f"{probe}: {key}  rho {c['spearman']:+.2f}\n95 % CI [{c['spearman_ci95'][0]:+.2f}, "
+                         f"{c['spearman_ci95'][1]:+.2f}]", fontsize=8)
+            ax.axhline(0.0, color="grey", lw=0.6)
+            if r == len(rows) - 1:
+                ax.set_xlabel(key)
+        axes[r][0].set_ylabel(label)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=110)
 
 
 def main(argv: list[str]) -> dict:
