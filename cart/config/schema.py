@@ -280,6 +280,10 @@ class CostConfig:
     w_effort: float = 0.2  # torque effort
     tracking: str = "reference"  # reference: ||v_ref - v||; commanded: ||alpha v_ref - v|| (the paper's text)
     fall_penalty: float = 5.0  # added to J when a candidate falls; its rollout ends there
+    # > 0: a fourth term, not in the paper's J: the trunk's mean squared roll, pitch and yaw rate
+    # over the horizon / (g / L), i.e. the base oscillation the evaluation reports as angular-rate
+    # variance; 0 (the default) keeps J, its three terms and every dataset hash as they were
+    w_rate: float = 0.0
 
 
 @dataclass

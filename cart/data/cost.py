@@ -8,6 +8,9 @@ with v_char = sqrt(g L) (the Froude speed of leg length L) and tau_char = (m g /
 (a quarter of the weight on a half-leg lever), so the three terms are of order one for
 any robot and the weights compare. Each term is averaged over the candidate's horizon;
 J = w . terms, plus ``fall_penalty`` if the candidate fell (its rollout stops there).
+With ``w_rate`` > 0 a fourth term, not the paper's, joins them:
+    l_rate   = ||omega_trunk||^2 / (g / L)
+the squared roll, pitch and yaw rate in units of the pendulum rate sqrt(g / L).
 ``v_target`` is v_ref ("reference", default) or alpha * v_ref ("commanded", the paper's
 literal text); conf/cost/default.yaml says why the default was measured to be "reference".
 """
@@ -25,16 +28,24 @@ from cart.sim import measurements as meas
 from cart.sim.robot import RobotLayout
 
 TERMS = ("dq", "track", "effort")
+RATE_TERM = "rate"
 TRACKING = ("reference", "commanded")
 
 
+def cost_terms(cfg: CostConfig) -> tuple[str, ...]:
+    """The terms J sums under ``cfg`` (the stored ``cost_terms`` columns): the rate term only when weighted."""
+    return TERMS + ((RATE_TERM,) if cfg.w_rate > 0 else ())
+
+
 def validate_cost(cfg: CostConfig) -> None:
-    weights = {"cost.w_dq": cfg.w_dq, "cost.w_track": cfg.w_track, "cost.w_effort": cfg.w_effort}
+    weights = {"cost.w_dq": cfg.w_dq, "cost.w_track": cfg.w_track, "cost.w_effort": cfg.w_effort,
+               "cost.w_rate": cfg.w_rate}
     negative = [k for k, w in weights.items() if w < 0]
     if negative:
         raise ConfigError(f"{negative[0]}={weights[negative[0]]}: cost weights must be >= 0")
     if not any(weights.values()):
-        raise ConfigError("cost.w_dq, cost.w_track, cost.w_effort: all zero; at least one weight must be > 0")
+        raise ConfigError("cost.w_dq, cost.w_track, cost.w_effort, cost.w_rate: all zero; at least one weight "
+                          "must be > 0")
     if cfg.tracking not in TRACKING:
         raise ConfigError(f"cost.tracking={cfg.tracking!r}: allowed: {', '.join(TRACKING)}")
     if cfg.fall_penalty < 0:
@@ -45,12 +56,13 @@ def validate_cost(cfg: CostConfig) -> None:
 class RobotScales:
     v_char: float
     tau_char: float
+    omega_char: float = 1.0  # sqrt(g / L): the rate a leg-length pendulum swings at
 
     @classmethod
     def of(cls, layout: RobotLayout) -> RobotScales:
         leg = float(np.mean(layout.kinematics.l1 + layout.kinematics.l2))
         weight = layout.mass * 9.81
-        return cls(math.sqrt(9.81 * leg), weight / 4 * leg / 2)
+        return cls(math.sqrt(9.81 * leg), weight / 4 * leg / 2, math.sqrt(9.81 / leg))
 
 
 class CostAccumulator:
@@ -60,9 +72,14 @@ class CostAccumulator:
         self.cfg = cfg
         self.layout = layout
         scales = RobotScales.of(layout)
-        self._scale = np.array([1.0 / scales.v_char, 1.0 / scales.v_char, 1.0 / (12 * scales.tau_char ** 2)])
-        self.weights = np.array([cfg.w_dq, cfg.w_track, cfg.w_effort])
-        self.sums = np.zeros((k, 3))
+        self.rate = cfg.w_rate > 0
+        scale = [1.0 / scales.v_char, 1.0 / scales.v_char, 1.0 / (12 * scales.tau_char ** 2)]
+        weights = [cfg.w_dq, cfg.w_track, cfg.w_effort]
+        if self.rate:
+            scale.append(1.0 / scales.omega_char ** 2)
+            weights.append(cfg.w_rate)
+        self._scale, self.weights = np.array(scale), np.array(weights)
+        self.sums = np.zeros((k, len(weights)))
 
     def add_tick(self, datas: list, rot: np.ndarray, vel: np.ndarray, v_ref: np.ndarray, alpha: np.ndarray,
                  active: np.ndarray) -> None:
@@ -70,20 +87,27 @@ class CostAccumulator:
         the executed trajectory of a trial, so both measure J the same way. ``v_ref`` (N, >= 2)
         is the reference velocity the tick's command was made from, ``alpha`` (N,) its scale."""
         target = v_ref[:, :2] * (alpha[:, None] if self.cfg.tracking == "commanded" else 1.0)
+        omega = np.stack([meas.base_angular_velocity(d, self.layout) for d in datas]) if self.rate else None
         self.add(np.stack([d.sensordata for d in datas]), np.stack([d.actuator_force for d in datas]), vel, rot,
-                 target, active)
+                 target, active, omega)
 
     def add(self, sensordata: np.ndarray, actuator_force: np.ndarray, vel: np.ndarray, rot: np.ndarray,
-            v_target: np.ndarray, active: np.ndarray) -> None:
-        """One tick of stacked physics readings (rows of the K rollouts); inactive rows are skipped."""
+            v_target: np.ndarray, active: np.ndarray, omega: np.ndarray | None = None) -> None:
+        """One tick of stacked physics readings (rows of the K rollouts); inactive rows are skipped.
+        ``omega`` (N, 3): trunk roll, pitch, yaw rates, read only for the rate term."""
         lay = self.layout
         slip = meas.stance_slip_speed_batch(sensordata, lay).sum(axis=1)
         err = v_target - meas.yaw_frame_velocity_batch(vel, rot)
         track = np.sqrt(err[:, 0] * err[:, 0] + err[:, 1] * err[:, 1])
         effort = meas.torque_effort_batch(actuator_force, lay)
-        self.sums += np.where(active[:, None], np.stack([slip, track, effort], axis=1) * self._scale, 0.0)
+        terms = [slip, track, effort]
+        if self.rate:
+            if omega is None:
+                raise ValueError("CostAccumulator.add: cost.w_rate > 0 needs the trunk rates (omega)")
+            terms.append((omega * omega).sum(axis=1))
+        self.sums += np.where(active[:, None], np.stack(terms, axis=1) * self._scale, 0.0)
 
     def result(self, horizon_ticks: int, fell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(J [K], terms [K, 3]): means over the whole horizon (a fall stops accumulation)."""
+        """(J [K], terms [K, len(cost_terms)]): means over the whole horizon (a fall stops accumulation)."""
         terms = self.sums / max(horizon_ticks, 1)
         return terms @ self.weights + np.where(fell, self.cfg.fall_penalty, 0.0), terms

@@ -82,6 +82,14 @@ def _controller_spec(cfg: DictConfig) -> dict:
     return controller
 
 
+def cost_spec(cfg: DictConfig) -> dict:
+    """The cost config, ``w_rate`` only where set (datasets and evaluations without it keep their hashes)."""
+    cost = _container(cfg.cost)
+    if not cost.get("w_rate"):
+        cost.pop("w_rate", None)
+    return cost
+
+
 def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     """Everything that determines a dataset's bytes (and nothing that does not, like workers)."""
     data: DataConfig = OmegaConf.to_object(cfg.data)
@@ -93,7 +101,7 @@ def dataset_spec(cfg: DictConfig, library: SequenceLibrary) -> dict:
     return {
         "robot": _container(cfg.robot), "terrain": _terrain_spec(cfg), "surfaces": _surfaces_spec(cfg),
         "controller": _controller_spec(cfg), "physics": _container(cfg.physics), "task": _container(cfg.task),
-        "tss": _container(cfg.tss), "library_hash": library.content_hash, "cost": _container(cfg.cost),
+        "tss": _container(cfg.tss), "library_hash": library.content_hash, "cost": cost_spec(cfg),
         "data": {k: v for k, v in asdict(data).items() if k in keep},
     }
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
+from cart.data.generation import cost_spec
 from cart.errors import ConfigError
 from cart.eval.eval_config import TrialKey, checkpoint_for, state_noise
 from cart.eval.policies import MODEL_BASED, MODEL_FREE
@@ -40,6 +41,8 @@ def fingerprint(cfg: DictConfig) -> str:
     of ``model``: a model-based method's trials are keyed by its checkpoint's digest), so a new
     training option does not orphan every stored evaluation."""
     spec = OmegaConf.to_container(cfg, resolve=True)
+    if "cost" in spec:
+        spec["cost"] = cost_spec(cfg)
     for k in _SELECTION_KEYS:
         spec["eval"].pop(k, None)
     spec.pop("model", None)

@@ -106,7 +106,7 @@ class TrialRecorder:
             scores=scores, context=context))
 
     def cost(self, cost: float, terms: np.ndarray, fell: bool) -> None:
-        names = ("slip", "tracking", "effort")
+        names = ("slip", "tracking", "effort", "rate")[:len(terms)]  # "rate": with cost.w_rate > 0
         self.sink.cost(_ns(self.physics.data.ptr.time), cost, dict(zip(names, map(float, terms), strict=True)), fell)
 
     def close(self) -> Path:
