@@ -70,6 +70,7 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_dataset(reference, tmp_path)
     (["tss.alphas=[0.0,1.0]"], "tss.alphas"),
     (["cost.w_dq=0", "cost.w_track=0", "cost.w_effort=0"], "cost.w_dq"),
     (["cost.tracking=sideways"], "cost.tracking"),
+    (["cost.w_rate=-1"], "cost.w_rate=-1"),
     (["data.root=/proc/cart-cannot-write"], "data.root"),
 ])
 def test_bad_input_gives_one_clear_error(overrides, needle, tmp_path):
@@ -220,3 +221,14 @@ def test_a_curriculum_admits_the_easiest_training_samples_first(reference):
         cap = difficulty.min() + (difficulty.max() - difficulty.min()) * min(1.0, (epoch + 1) / 3)
         assert difficulty[admitted.indices].max() <= cap + 1e-6
     assert sizes == sorted(sizes) and sizes[0] < sizes[-1] == len(dm.train_set)
+
+
+def test_the_rate_term_is_labelled_as_a_fourth_cost_column(tmp_path):
+    import h5py
+
+    out = summary(run_generate("data.num_samples=3", "data.workers=1", "cost.w_rate=1.0", f"data.root={tmp_path}"))
+    with h5py.File(next(Path(out["dir"]).glob("*.h5"))) as f:
+        terms, costs, fell = f["cost_terms"][:], f["costs"][:], f["fell"][:]
+    assert terms.shape[-1] == 4 and (terms[..., 3] > 0).all()  # a walking trunk always rocks a little
+    expected = terms @ np.array([1.0, 1.0, 0.2, 1.0]) + 5.0 * fell
+    assert np.allclose(costs, expected, atol=1e-5)

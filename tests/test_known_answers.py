@@ -123,6 +123,50 @@ def test_cost_terms_on_a_scripted_trajectory(anymal_layout):
     assert j[1] == pytest.approx(0.5 * 0.6 / v + 0.2 * 0.5 * 100.0 / tau ** 2 + 5.0)
 
 
+
+def test_the_rate_term_by_hand(anymal_layout):
+    lay = anymal_layout
+    leg = 0.285 + 0.35
+    scales = RobotScales.of(lay)
+    assert scales.omega_char == pytest.approx(math.sqrt(9.81 / leg))
+    nsens = int(max(lay.touch_adr.max(), np.max(lay.foot_vel_index)) + 1)
+    sensors, force = np.zeros((2, nsens)), np.zeros((2, int(np.max(lay.actuators)) + 1))
+    vel, rot = np.zeros((2, 3)), np.stack([np.eye(3), np.eye(3)])
+    target = np.zeros((2, 2))
+    omega = np.array([[0.3, 0.4, 0.0], [0.0, 0.0, 0.0]])  # rollout 0 rocks at 0.5 rad/s, rollout 1 is still
+    acc = CostAccumulator(CostConfig(w_dq=1.0, w_track=1.0, w_effort=0.2, w_rate=2.0), lay, k=2)
+    for _ in range(4):
+        acc.add(sensors, force, vel, rot, target, np.array([True, True]), omega)
+    j, terms = acc.result(4, fell=np.array([False, False]))
+    assert terms.shape == (2, 4) and terms[0, 3] == pytest.approx(0.25 / (9.81 / leg)) and terms[1, 3] == 0.0
+    assert j[0] == pytest.approx(2.0 * 0.25 / (9.81 / leg))
+    with pytest.raises(ValueError, match="omega"):
+        acc.add(sensors, force, vel, rot, target, np.array([True, True]))
+    plain = CostAccumulator(CostConfig(), lay, k=2)  # w_rate 0: the paper's three terms, the rates unread
+    plain.add(sensors, force, vel, rot, target, np.array([True, True]), omega)
+    assert plain.result(1, fell=np.array([False, False]))[1].shape == (2, 3)
+
+
+def test_the_rate_term_keeps_every_hash_unless_weighted():
+    from conftest import compose
+    from omegaconf import OmegaConf
+
+    from cart.data.cost import cost_terms
+    from cart.data.generation import dataset_spec, spec_hash
+    from cart.eval.trial_store import fingerprint
+    from cart.tss import build_library
+
+    cfg = compose("train", "experiment=closed_loop")
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    assert "w_rate" not in dataset_spec(cfg, library)["cost"]
+    assert spec_hash(dataset_spec(cfg, library))[:12] == "5ad39b9cad06"  # the closed_loop dataset's hash before w_rate
+    weighted = compose("train", "experiment=closed_loop", "cost.w_rate=1.0")
+    assert spec_hash(dataset_spec(weighted, library)) != spec_hash(dataset_spec(cfg, library))
+    assert cost_terms(weighted.cost) == ("dq", "track", "effort", "rate") and len(cost_terms(cfg.cost)) == 3
+    base = fingerprint(compose("evaluate"))
+    assert fingerprint(compose("evaluate", "cost.w_rate=0.0")) == base
+    assert fingerprint(compose("evaluate", "cost.w_rate=1.0")) != base
+
 # -- statistics and the switch latency ----------------------------------------------------------
 def test_bootstrap_ci_by_hand():
     rng = np.random.default_rng(0)

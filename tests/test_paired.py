@@ -121,6 +121,8 @@ def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
     cfg.eval.margin = 0.05
     assert fingerprint(cfg) == plain_fp  # nominal's trials are reused under any margin
     assert model_digests(cfg)["cart"] != plain["cart"] and model_digests(cfg)["cart"].endswith(":margin=0.05")
+    cfg.eval.hold = True  # hysteresis changes CART's trials, not the baselines'
+    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":margin=0.05:hold")
 
 
 def test_training_only_options_keep_an_evaluations_fingerprint():

@@ -102,3 +102,73 @@ class _Identity(torch.nn.Module):
 
     def forward(self, tokens: list[torch.Tensor]) -> torch.Tensor:
         return tokens[0]
+
+
+def test_hold_makes_the_current_command_the_reference():
+    # candidate 2 is held now; candidate 1 promises 0.03 J less than the nominal, 0.01 less than holding
+    out = _outputs([0.0, -0.03, -0.02], [0.1, 0.1, 0.1])
+    assert int(select(out, nominal=0, margin=0.02, fall_cost=5.0)) == 1  # against nominal: 0.03 > 0.02
+    assert int(select(out, nominal=0, margin=0.02, fall_cost=5.0, keep=torch.tensor([2]))) == 2  # 0.01 < 0.02
+    assert int(select(out, nominal=0, margin=0.005, fall_cost=5.0, keep=torch.tensor([2]))) == 1
+    # the held candidate is kept even where the nominal would be better, unless that gain clears the margin
+    out = _outputs([0.0, 0.01, 0.015], [0.1, 0.1, 0.1])
+    assert int(select(out, nominal=0, margin=0.02, fall_cost=5.0, keep=torch.tensor([2]))) == 2
+    assert int(select(out, nominal=0, margin=0.01, fall_cost=5.0, keep=torch.tensor([2]))) == 0
+
+
+def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
+    import numpy as np
+    from omegaconf import OmegaConf
+
+    from cart.config.schema import TssConfig
+    from cart.eval.policies import CartPolicy, constant_candidate
+    from cart.tss import build_library
+
+    library = build_library(OmegaConf.to_object(OmegaConf.structured(TssConfig)))
+    seqs = torch.from_numpy(library.sequences)
+    k = constant_candidate(seqs, 0.8, 0.04)
+    assert (seqs[k] == torch.tensor([0.8, 0.04])).all()
+    ramps = [i for i in range(len(seqs)) if not (seqs[i] == seqs[i, :1]).all()]
+    assert ramps and k not in ramps  # a ramp that starts at (0.8, 0.04) is not the held command
+
+    class Scripted(torch.nn.Module):
+        """Predicts candidate ``best`` 0.03 J better than nominal and its constant 0.02 J better."""
+        def __init__(self, best: int, held: int) -> None:
+            super().__init__()
+            self.register_buffer("sequences", seqs)
+            self.nominal_index, self.margin, self.fall_cost = library.nominal_index, 0.015, 5.0
+            self.best, self.held, self.w = best, held, torch.nn.Parameter(torch.zeros(1))
+
+        @property
+        def device(self):
+            return self.w.device
+
+        def context(self, batch, mask_exteroception=False):
+            return torch.zeros(1, 4)
+
+        def choose(self, context, margin=None, keep=None):
+            a = torch.zeros(1, len(seqs))
+            a[0, self.best], a[0, self.held] = -0.03, -0.02
+            out = {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -5.0)}
+            return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost, keep), out
+
+    class Episode:
+        def observe(self):
+            return {}
+
+    import cart.eval.policies as policies
+    best = next(i for i in range(len(seqs)) if i != k and i not in ramps and i != library.nominal_index)
+    model = Scripted(best, k)
+    original = policies.observation_batch
+    policies.observation_batch = lambda obs: {}
+    try:
+        episode, rng = Episode(), np.random.default_rng(0)
+        held = CartPolicy(model, hold=True)
+        model.best, model.held = k, best  # first decision: the constant k is 0.03 better than nominal
+        assert held.choose(episode, rng, False)[2] == k
+        model.best, model.held = best, k  # then another is 0.01 better than holding k: below the margin
+        assert held.choose(episode, rng, False)[2] == k
+        assert CartPolicy(model).choose(episode, rng, False)[2] == best  # against nominal it would switch
+        assert held.choose(Episode(), rng, False)[2] == best  # a new episode starts from nominal again
+    finally:
+        policies.observation_batch = original

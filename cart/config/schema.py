@@ -352,3 +352,6 @@ class EvalConfig:
     bootstrap: int = 1000  # resamples for the confidence intervals
     noise: NoiseConfig = field(default_factory=NoiseConfig)  # of robust_oracle
     margin: float | None = None  # CART's do-no-harm margin (J units); null: the one stored in the checkpoint
+    # true: the margin is measured against holding the command CART applies now (hysteresis: leave
+    # it only for a predicted gain over it above the margin) instead of against the nominal command
+    hold: bool = False

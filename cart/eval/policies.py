@@ -122,22 +122,35 @@ class CartPolicy:
     sequence (the best score; with fall and gain heads, the lowest predicted expected cost,
     and the nominal unless the predicted gain exceeds the margin: cart.modules.selection).
 
-    ``on_decision`` (studies) receives a :class:`Decision` each time.
+    ``on_decision`` (studies) receives a :class:`Decision` each time. With ``hold`` the margin
+    protects the command applied now (the constant candidate holding it) instead of the nominal:
+    a new command must promise more than the margin over keeping the current one.
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
-                 on_decision: Callable[[Decision], None] | None = None, margin: float | None = None) -> None:
+                 on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
+                 hold: bool = False) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
+        self.hold = hold
         self.last_scores: np.ndarray | None = None
         self.last_context: np.ndarray | None = None
+        self._episode: Situation | None = None
+        self._current = model.nominal_index  # the constant candidate of the command applied now
+
+    def _kept(self, episode: Situation) -> torch.Tensor | None:
+        if not self.hold:
+            return None
+        if episode is not self._episode:  # a new episode starts from the nominal command
+            self._episode, self._current = episode, self.model.nominal_index
+        return torch.tensor([self._current], device=self.model.device)
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         obs = episode.observe()
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            chosen, outputs = self.model.choose(context, self.margin)
+            chosen, outputs = self.model.choose(context, self.margin, self._kept(episode))
             k = int(chosen[0])
             self.last_scores = outputs["score"][0].cpu().numpy()
             self.last_context = context[0].cpu().numpy()
@@ -146,7 +159,22 @@ class CartPolicy:
                 normal, masked = (other, context) if blind else (context, other)
                 self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy()))
         alpha, dh = self.model.sequences[k, 0].tolist()
+        if self.hold:
+            self._current = constant_candidate(self.model.sequences, alpha, dh)
         return float(alpha), float(dh), k
+
+
+def constant_candidate(sequences: torch.Tensor, alpha: float, dh: float) -> int:
+    """The library index of the sequence holding (alpha, dh) throughout (the library holds one
+    for every grid point, and every sequence starts on one)."""
+    sequences = sequences.cpu()
+    constant = (sequences == sequences[:, :1]).all(dim=-1).all(dim=-1)
+    first = sequences[:, 0]
+    match = constant & torch.isclose(first[:, 0], torch.tensor(alpha)) & torch.isclose(first[:, 1], torch.tensor(dh))
+    hits = torch.nonzero(match).flatten()
+    if hits.numel() == 0:
+        raise ValueError(f"eval.hold: the library has no constant sequence ({alpha:g}, {dh:+g})")
+    return int(hits[0])
 
 
 MODEL_FREE = ("nominal", "conservative", "random", "oracle", "robust_oracle")
@@ -155,7 +183,7 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
-                margin: float | None = None) -> Policy:
+                margin: float | None = None, hold: bool = False) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -169,6 +197,6 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
     if name in MODEL_BASED:
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
-        return CartPolicy(model, name, margin=margin)
+        return CartPolicy(model, name, margin=margin, hold=hold)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

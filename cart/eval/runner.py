@@ -41,7 +41,7 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None, out_dir: Path | None = N
         model = load_checkpoint(checkpoint_for(cfg, key.method), scn)
     margin = None if cfg.eval.margin is None else float(cfg.eval.margin)
     policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha), *state_noise(cfg),
-                         margin=margin)
+                         margin=margin, hold=bool(cfg.eval.hold))
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon),

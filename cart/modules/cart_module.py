@@ -99,11 +99,12 @@ class CARTModule(L.LightningModule):
         """Chosen library index per sample [B] (cart.modules.selection; margin: the model's own)."""
         return self.choose(context, margin)[0]
 
-    def choose(self, context: torch.Tensor, margin: float | None = None
+    def choose(self, context: torch.Tensor, margin: float | None = None, keep: torch.Tensor | None = None
                ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-        """:meth:`decide` and the per-candidate outputs it decided from (:meth:`predict`)."""
+        """:meth:`decide` and the per-candidate outputs it decided from (:meth:`predict`);
+        ``keep``: the candidate the margin protects per sample (default: the nominal)."""
         out = self.predict(context)
-        return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost), out
+        return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost, keep), out
 
     # -- training ---------------------------------------------------------------------
     def _loss(self, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -8,6 +8,8 @@ cost difference to the nominal candidate is then
 
 and the decision leaves the nominal command only where the best d_k promises a gain
 larger than ``margin`` (do no harm: a small predicted gain is within the model's error).
+With ``keep`` the reference is another candidate per sample (holding the command applied
+now): it is left only for a predicted gain over it above the margin (hysteresis).
 A model without those heads picks the highest ranking score.
 """
 
@@ -22,14 +24,16 @@ def expected_difference(advantage: torch.Tensor, fall_prob: torch.Tensor, nomina
     return advantage + fall_cost * (fall_prob - fall_prob[:, nominal:nominal + 1])
 
 
-def select(outputs: dict[str, torch.Tensor], nominal: int, margin: float = 0.0, fall_cost: float = 0.0
-           ) -> torch.Tensor:
+def select(outputs: dict[str, torch.Tensor], nominal: int, margin: float = 0.0, fall_cost: float = 0.0,
+           keep: torch.Tensor | None = None) -> torch.Tensor:
     """Chosen candidate per sample [B] from ``outputs`` (``score``; with heads also
-    ``advantage`` and ``fall_logit``)."""
+    ``advantage`` and ``fall_logit``); ``keep`` [B]: the candidate the margin protects
+    (default: the nominal)."""
     if "advantage" not in outputs:
         return outputs["score"].argmax(dim=-1)
     d = expected_difference(outputs["advantage"], torch.sigmoid(outputs["fall_logit"]), nominal, fall_cost)
-    d = d - d[:, nominal:nominal + 1]  # exactly 0 for the nominal itself
+    reference = torch.full_like(d[:, 0], nominal, dtype=torch.long) if keep is None else keep.long()
+    d = d - d.gather(-1, reference[:, None])  # exactly 0 for the reference itself
     best = d.argmin(dim=-1)
     gain = -d.gather(-1, best[:, None]).squeeze(-1)
-    return torch.where(gain > margin, best, torch.full_like(best, nominal))
+    return torch.where(gain > margin, best, reference)
