@@ -66,7 +66,7 @@ def main(argv: list[str]) -> dict:
         table[name] = {"ckpt": ckpt, "margin": float(margin) if margin else model.margin, "heads": model.heads,
                        **{k: h[k] for k in ("success", "success_gain_pts", "success_gain_ci95", "rate_var_ratio_ci95",
                                             "rate_var_improvement", "distance_gain_m", "distance_gain_ci95", "cost",
-                                            "angular_rate_var") if k in h},
+                                            "angular_rate_var", "command_activity") if k in h},
                        "offline": {k: card.metrics[k] for k in OFFLINE if k in card.metrics}}
     result = {"command": shlex.join(["python", "benchmarks/closed_loop_ablation.py", *argv]),
               "courses": "validation", "variants": table}

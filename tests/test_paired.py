@@ -150,3 +150,15 @@ def test_distance_gain_is_paired_and_reaches_the_verdict():
     bare = paired_comparison(_rows("cart", [1, 0], [1.0, 1.0]) + _rows("nominal", [0, 0], [1.0, 1.0]), "cart",
                              "nominal", np.random.default_rng(0), 10)
     assert "distance_gain_m" not in bare and "distance walked" not in verdict(bare, "cart", "nominal")
+
+
+def test_command_activity_by_hand():
+    from cart.eval.statistics import command_activity
+
+    rows = [{"alpha_profile": [1.0, 0.8, 0.8, 1.0, 1.0], "dh_profile": [0.0, 0.0, 0.0, 0.0, 0.04]},
+            {"alpha_profile": [1.0, 1.0, 1.0], "dh_profile": [0.0, 0.0, 0.0]},
+            {"alpha_profile": [1.0], "dh_profile": [0.0]}]  # one decision: no switch can be counted
+    a = command_activity(rows)
+    assert a["deviation_rate"] == pytest.approx((3 / 5 + 0.0) / 2)
+    assert a["switch_rate"] == pytest.approx((3 / 4 + 0.0) / 2)  # 0.8 in, 0.8 -> 1.0, dh 0 -> 0.04
+    assert np.isnan(command_activity([])["switch_rate"])

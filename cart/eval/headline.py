@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from cart.eval.paired import paired_comparison
-from cart.eval.statistics import average_improvement, gap_closed, method_summary
+from cart.eval.statistics import average_improvement, command_activity, gap_closed, method_summary
 
 TARGETS = {"success_gain_pts": (">=", 5.0), "success_gain_ci95_lo": (">", 0.0), "rate_var_improvement": (">=", 30.0),
            "gap_closed": (">=", 0.5), "time_ratio": ("<=", 1.05)}
@@ -34,6 +34,7 @@ def headline(rows: list[dict], method: str = "cart", seed: int = 0, n_boot: int 
             "gap_closed": gap_closed(s, method, "robust_oracle"), "gap_closed_exact": gap_closed(s, method, "oracle"),
             "time_ratio": s[method]["time"] / s["nominal"]["time"],
             "cost": {m: v["cost"] for m, v in s.items()},
+            "command_activity": command_activity([r for r in rows if r["method"] == method]),
             "angular_rate_var": {m: v["angular_rate_var"] for m, v in s.items()}}
 
 

@@ -49,6 +49,23 @@ def method_summary(rows: list[dict], seed: int = 0, n_boot: int = 1000) -> dict[
     return out
 
 
+def command_activity(rows: list[dict]) -> dict[str, float]:
+    """How a method uses the library, from each trial's per-decision first commands: the share of
+    decisions that leave the nominal (1.0, 0.0) and the share whose command differs from the
+    decision before (chatter); each the mean over trials that made at least two decisions."""
+    deviates, switches = [], []
+    for r in rows:
+        alpha, dh = np.asarray(r.get("alpha_profile") or [], float), np.asarray(r.get("dh_profile") or [], float)
+        if alpha.size < 2 or alpha.size != dh.size:
+            continue
+        command = np.stack([alpha, dh], axis=1)
+        deviates.append(float(np.mean((alpha != 1.0) | (dh != 0.0))))
+        switches.append(float(np.mean(np.any(command[1:] != command[:-1], axis=1))))
+    if not deviates:
+        return {"deviation_rate": float("nan"), "switch_rate": float("nan")}
+    return {"deviation_rate": float(np.mean(deviates)), "switch_rate": float(np.mean(switches))}
+
+
 def average_improvement(baseline_means: list[float] | np.ndarray, cart_mean: float) -> float:
     """The paper's Avg. Improvement (%) = (1/M) sum_i (X_i - X_CART) / X_i x 100 over M baselines.
 
