@@ -10,6 +10,7 @@ from pathlib import Path
 
 import mujoco
 import pytest
+import torch
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from omegaconf import DictConfig
@@ -54,6 +55,17 @@ class Sim:
 @pytest.fixture
 def sim_factory():
     return Sim
+
+
+class FirstToken(torch.nn.Module):
+    """A fusion that passes its first modality through: model tests on one input (the height scan)."""
+
+    def __init__(self, dim: int) -> None:
+        super().__init__()
+        self.out_dim = dim
+
+    def forward(self, tokens: list[torch.Tensor]) -> torch.Tensor:
+        return tokens[0]
 
 
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]

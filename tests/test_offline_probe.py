@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 import torch
-from conftest import ROOT, compose
+from conftest import ROOT, FirstToken, compose
 from omegaconf import OmegaConf
 
 from cart.data.collect import episode_seeds
@@ -44,21 +44,13 @@ def test_correlation_interval_and_what_counts():
     assert few["n"] == 2 and np.isnan(few["spearman"])  # fewer than three variants: nothing to say
 
 
-class _Identity(torch.nn.Module):
-    def __init__(self, dim: int) -> None:
-        super().__init__()
-        self.out_dim = dim
-
-    def forward(self, tokens: list[torch.Tensor]) -> torch.Tensor:
-        return tokens[0]
-
 
 def _heads_model() -> CARTModule:
     seqs = torch.tensor([[[a, 0.0]] for a in (0.6, 1.0, 1.2, 1.4)])
     with torch.random.fork_rng():
         torch.manual_seed(0)
         return CARTModule(seqs, nominal_index=1, mesh=MeshEncoder(in_dim=8, hidden=32, out_dim=16),
-                          fusion=lambda in_dims: _Identity(in_dims[0]),
+                          fusion=lambda in_dims: FirstToken(in_dims[0]),
                           sequence_encoder=lambda seq_len: SequenceEncoder(seq_len, hidden=16, out_dim=8),
                           scorer=lambda **kw: Scorer(hidden=64, **kw), loss={"fall_weight": 1.0, "gain_weight": 1.0},
                           ext_dropout=0.0).eval()

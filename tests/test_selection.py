@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import torch
+from conftest import FirstToken
 
 from cart.modules.cart_module import CARTModule
 from cart.modules.losses import robust_standardise, standardise
@@ -66,7 +67,7 @@ def test_fall_head_learns_a_separable_case():
     seqs = torch.tensor([[[a, 0.0]] for a in (0.6, 1.0, 1.2, 1.4)])
     gen = torch.Generator().manual_seed(0)
     model = CARTModule(seqs, nominal_index=1, mesh=MeshEncoder(in_dim=8, hidden=32, out_dim=16),
-                       fusion=lambda in_dims: _Identity(in_dims[0]),
+                       fusion=lambda in_dims: FirstToken(in_dims[0]),
                        sequence_encoder=lambda seq_len: SequenceEncoder(seq_len, hidden=16, out_dim=8),
                        scorer=lambda **kw: Scorer(hidden=64, **kw), loss={"fall_weight": 1.0, "gain_weight": 1.0},
                        ext_dropout=0.0)
@@ -94,14 +95,6 @@ def test_fall_head_learns_a_separable_case():
     assert accuracy > 0.95
     assert not b["fell"].gather(1, chosen[:, None]).any()  # it never picks a candidate that falls
 
-
-class _Identity(torch.nn.Module):
-    def __init__(self, dim: int) -> None:
-        super().__init__()
-        self.out_dim = dim
-
-    def forward(self, tokens: list[torch.Tensor]) -> torch.Tensor:
-        return tokens[0]
 
 
 def test_hold_makes_the_current_command_the_reference():
