@@ -3,12 +3,14 @@
 same validation courses (every choice is made there), with paired 95 % CIs and the offline
 metrics each checkpoint recorded. Writes benchmarks/results/closed_loop_ablation.json.
 
-    python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN] ... [KEY=VALUE ...] [result=FILE_STEM]
+    python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN][@gate=P] ... [KEY=VALUE ...] [result=FILE_STEM]
 
 ``result=`` names the JSON (default closed_loop_ablation; another stem adds a table beside it
 without rewriting the one it has). ``@MARGIN`` overrides the stored do-no-harm margin
-(``@0``: none). Each variant is driven with the TSS library its checkpoint was trained with
-(its card's ``tss``: a ``tss.seq_len=4`` variant beside ``seq_len=2`` ones). The trials go to
+(``@0``: none); ``@gate=P`` lets the variant leave nominal only where it predicts nominal falls
+with a probability above P (``eval.fall_gate``). Each variant is driven with the TSS library
+its checkpoint was trained with (its card's ``tss``: a ``tss.seq_len=4`` variant beside
+``seq_len=2`` ones). The trials go to
 benchmarks/results/closed_loop_ablation_run/ (or out=DIR), one subdirectory per library
 (``lib-<hash>``), and resume there; the baselines run once per library and every variant
 with that library reuses them.
@@ -42,6 +44,19 @@ def library_overrides(tss: dict) -> list[str]:
     return [f"tss.{key}={value(v)}" for key, v in sorted(tss.items())]
 
 
+def variant_rule(name: str, value: str) -> tuple[str, list[str]]:
+    """(checkpoint, eval overrides) of one ``NAME=CKPT[@MARGIN][@gate=P]`` argument."""
+    ckpt, *rule = value.split("@")
+    overrides = []
+    for part in rule:
+        key, is_gate, gate = part.partition("gate=")
+        try:
+            overrides.append(f"eval.fall_gate={float(gate)}" if is_gate and not key else f"eval.margin={float(part)}")
+        except ValueError:
+            raise ConfigError(f"{name}={value}: {part!r} is neither a margin (a number) nor gate=P") from None
+    return ckpt, overrides
+
+
 def main(argv: list[str]) -> dict:
     out, argv_rest = split_out(argv, RESULTS / "closed_loop_ablation_run")
     variants, overrides, stem = [], [], "closed_loop_ablation"
@@ -52,18 +67,17 @@ def main(argv: list[str]) -> dict:
         elif "." in key or key in ("terrain", "robot", "difficulty"):
             overrides.append(arg)
         else:
-            ckpt, _, margin = value.partition("@")
-            variants.append((key, ckpt, margin))
+            variants.append((key, *variant_rule(key, value)))
     if not variants:
-        raise ConfigError("variants: give at least one NAME=CKPT[@MARGIN]")
+        raise ConfigError("variants: give at least one NAME=CKPT[@MARGIN][@gate=P]")
     table = {}
-    for name, ckpt, margin in variants:
+    for name, ckpt, rule in variants:
         model, card = load_model(ckpt)
-        cfg = evaluation_config([*DEFAULTS, *library_overrides(card.tss), *overrides, f"ckpt={ckpt}",
-                                 *([f"eval.margin={margin}"] if margin else [])])
+        cfg = evaluation_config([*DEFAULTS, *library_overrides(card.tss), *overrides, f"ckpt={ckpt}", *rule])
         rows = run_trials(cfg, out / f"lib-{card.library_hash}")
         h = headline(rows, n_boot=int(cfg.eval.bootstrap))
-        table[name] = {"ckpt": ckpt, "margin": float(margin) if margin else model.margin, "heads": model.heads,
+        margin = model.margin if cfg.eval.margin is None else float(cfg.eval.margin)
+        table[name] = {"ckpt": ckpt, "margin": margin, "fall_gate": cfg.eval.fall_gate, "heads": model.heads,
                        **{k: h[k] for k in ("success", "success_gain_pts", "success_gain_ci95", "rate_var_ratio_ci95",
                                             "rate_var_improvement", "distance_gain_m", "distance_gain_ci95", "cost",
                                             "angular_rate_var", "command_activity") if k in h},

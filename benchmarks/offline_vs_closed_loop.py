@@ -1,7 +1,7 @@
 # ruff: noqa: I001  (cart must be imported before mujoco)
 """Do the offline metrics predict closed-loop success? Every variant of a closed-loop ablation
 table is scored offline on the same probe samples (courses no variant trained on, labelled
-like its data), with the decision rule it drove by (heads, margin); each offline metric is
+like its data), with the decision rule it drove by (heads, margin, fall gate); each offline metric is
 then correlated across the variants with their paired closed-loop gains over nominal.
 
     python benchmarks/offline_vs_closed_loop.py ablation=STEM [probe.samples=320]
@@ -79,11 +79,11 @@ def read_ablation(stem: str) -> dict:
 
 
 def distinct_rules(variants: dict) -> dict:
-    """One variant per decision rule (checkpoint, margin): a table may name the stored margin
+    """One variant per decision rule (checkpoint, margin, fall gate): a table may name the stored margin
     twice (``NAME=CKPT`` and ``NAME=CKPT@MARGIN``), and a repeat would count twice in a correlation."""
     seen, out = set(), {}
     for name, v in variants.items():
-        rule = (str(Path(v["ckpt"]).resolve()), round(float(v["margin"]), 9))
+        rule = (str(Path(v["ckpt"]).resolve()), round(float(v["margin"]), 9), v.get("fall_gate"))
         if rule not in seen:
             seen.add(rule)
             out[name] = v
@@ -127,9 +127,10 @@ def main(argv: list[str]) -> dict:
             raise ConfigError(f"{name}: {v['ckpt']} was trained with TSS library {card.library_hash}, the probes "
                               f"hold {library_hash}; pass the tss.* overrides it was trained with")
         model.to(device)
-        table[name] = {"ckpt": v["ckpt"], "margin": v["margin"],
+        gate = v.get("fall_gate")
+        table[name] = {"ckpt": v["ckpt"], "margin": v["margin"], "fall_gate": gate,
                        "closed_loop": {k: v.get(k, float("nan")) for k in CLOSED_LOOP},
-                       "offline": {p: probe_metrics(model, samples[p], float(v["margin"])) for p in PROBES}}
+                       "offline": {p: probe_metrics(model, samples[p], float(v["margin"]), gate) for p in PROBES}}
     rng = np.random.default_rng(0)
     correlations = {p: {key: {c: correlation([t["offline"][p][key] for t in table.values()],
                                              [t["closed_loop"][c] for t in table.values()], rng)

@@ -36,6 +36,7 @@ def run(module: str, *overrides: str, cwd=ROOT) -> subprocess.CompletedProcess:
     ("cart.train", ["model.scorer.hidden=abc"], "model: cannot build"),
     ("cart.train", ["falls.window=0"], "falls.window=0"),
     ("cart.generate", ["data.fall_window=-1"], "data.fall_window=-1"),
+    ("cart.evaluate", ["eval.fall_gate=1.5"], "eval.fall_gate=1.5"),
 ])
 def test_bad_value_is_one_line_with_status_2(module, overrides, needle, tmp_path):
     if module == "cart.train":

@@ -104,14 +104,19 @@ def test_probes_label_courses_no_training_data_comes_from(tmp_path):
         probe_config(cfg, "falls", 0, 0.7, 4, tmp_path)
 
 
-def test_the_benchmark_names_a_bad_argument():
-    spec = importlib.util.spec_from_file_location("offline_bench", ROOT / "benchmarks" / "offline_vs_closed_loop.py")
+def _benchmark(stem: str):
+    spec = importlib.util.spec_from_file_location(stem, ROOT / "benchmarks" / f"{stem}.py")
     bench = importlib.util.module_from_spec(spec)
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
         spec.loader.exec_module(bench)
     finally:
         sys.path.remove(str(ROOT / "benchmarks"))
+    return bench
+
+
+def test_the_benchmark_names_a_bad_argument():
+    bench = _benchmark("offline_vs_closed_loop")
     with pytest.raises(ConfigError, match="probe.size: unknown"):
         bench.parse(["ablation=x", "probe.size=3"])
     with pytest.raises(ConfigError, match="probe.samples='many'"):
@@ -124,5 +129,16 @@ def test_the_benchmark_names_a_bad_argument():
                                   "a_margin5": {"ckpt": "./m.pt", "margin": 0.05},
                                   "a_margin0": {"ckpt": "m.pt", "margin": 0.0}})
     assert list(rules) == ["a", "a_margin0"]  # the stored margin named twice counts once
+    gated = bench.distinct_rules({"a": {"ckpt": "m.pt", "margin": 0.0},
+                                  "a_gate": {"ckpt": "m.pt", "margin": 0.0, "fall_gate": 0.3}})
+    assert list(gated) == ["a", "a_gate"]  # a fall gate makes another rule
     out, stem, probe, overrides = bench.parse(["ablation=abl", "probe.difficulty=0.8"])
     assert stem == "abl" and probe["difficulty"] == 0.8 and overrides == ["experiment=closed_loop"]
+
+
+def test_an_ablation_variant_names_its_margin_and_fall_gate():
+    rule = _benchmark("closed_loop_ablation").variant_rule
+    assert rule("v", "run/model.pt") == ("run/model.pt", [])
+    assert rule("v", "run/model.pt@0@gate=0.3") == ("run/model.pt", ["eval.margin=0.0", "eval.fall_gate=0.3"])
+    with pytest.raises(ConfigError, match="v=m.pt@fast: 'fast' is neither a margin"):
+        rule("v", "m.pt@fast")

@@ -123,6 +123,8 @@ def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
     assert model_digests(cfg)["cart"] != plain["cart"] and model_digests(cfg)["cart"].endswith(":margin=0.05")
     cfg.eval.hold = True  # hysteresis changes CART's trials, not the baselines'
     assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":margin=0.05:hold")
+    cfg.eval.fall_gate = 0.3  # so does the fall gate
+    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":margin=0.05:hold:gate=0.3")
 
 
 def test_training_only_options_keep_an_evaluations_fingerprint():

@@ -37,6 +37,19 @@ def test_predicted_fall_risk_outweighs_a_small_gain():
     assert int(select(out, nominal=0, margin=0.5, fall_cost=5.0)) == 1  # 3 J - 0.05 J > margin
 
 
+def test_the_fall_gate_leaves_nominal_only_where_nominal_is_predicted_to_fall():
+    safe = _outputs([0.0, -0.2, 0.0], [0.1, 0.0, 0.0])  # a large cost gain, nominal safe enough
+    assert int(select(safe, nominal=0, fall_cost=5.0)) == 1
+    assert int(select(safe, nominal=0, fall_cost=5.0, gate=0.3)) == 0
+    risky = _outputs([0.0, 0.05, 0.0], [0.4, 0.0, 0.3])  # nominal predicted to fall 40 % of the time
+    assert int(select(risky, nominal=0, fall_cost=5.0, gate=0.3)) == 1
+    assert int(select(risky, nominal=0, fall_cost=5.0, gate=0.5)) == 0
+    assert int(select(risky, nominal=0, margin=2.0, fall_cost=5.0, gate=0.3)) == 0  # 1.95 J: margin applies
+    # with hold the gate reads the held candidate's risk
+    assert int(select(risky, nominal=0, fall_cost=5.0, keep=torch.tensor([2]), gate=0.35)) == 2
+    assert int(select(risky, nominal=0, fall_cost=5.0, keep=torch.tensor([2]), gate=0.25)) == 1
+
+
 def test_without_heads_the_best_score_is_chosen():
     assert int(select({"score": torch.tensor([[0.1, 0.9, 0.3]])}, nominal=0, margin=10.0)) == 1
 
@@ -139,11 +152,12 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
         def context(self, batch, mask_exteroception=False):
             return torch.zeros(1, 4)
 
-        def choose(self, context, margin=None, keep=None):
+        def choose(self, context, margin=None, keep=None, gate=None):
             a = torch.zeros(1, len(seqs))
             a[0, self.best], a[0, self.held] = -0.03, -0.02
             out = {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -5.0)}
-            return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost, keep), out
+            return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost, keep,
+                          gate), out
 
     class Episode:
         def observe(self):

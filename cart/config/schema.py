@@ -355,3 +355,6 @@ class EvalConfig:
     # true: the margin is measured against holding the command CART applies now (hysteresis: leave
     # it only for a predicted gain over it above the margin) instead of against the nominal command
     hold: bool = False
+    # CART leaves that command only where the model predicts it falls with a probability above
+    # this (deviate for a foreseen fall, not for small cost gains); null: no gate
+    fall_gate: float | None = None

@@ -104,6 +104,8 @@ def validate_eval(cfg: DictConfig) -> None:
         raise ConfigError(f"eval.noise.copies={n.copies}: must be in [1, 32]")
     if cfg.eval.margin is not None and cfg.eval.margin < 0:
         raise ConfigError(f"eval.margin={cfg.eval.margin}: must be >= 0 (J units) or null (the checkpoint's)")
+    if cfg.eval.fall_gate is not None and not 0.0 <= cfg.eval.fall_gate < 1.0:
+        raise ConfigError(f"eval.fall_gate={cfg.eval.fall_gate}: must be a probability in [0, 1) or null (no gate)")
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")
     for d in cfg.eval.difficulties or []:

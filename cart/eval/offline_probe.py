@@ -30,14 +30,16 @@ PROBE_KEYS = ("regret", "regret_vs_nominal", "top1", "spearman", "fall_regret", 
 
 
 @torch.no_grad()
-def probe_metrics(model: CARTModule, samples: Dataset, margin: float, batch_size: int = 64) -> dict[str, float]:
-    """Means over ``samples`` of the decision ``model`` makes with ``margin`` (see PROBE_KEYS)."""
+def probe_metrics(model: CARTModule, samples: Dataset, margin: float, gate: float | None = None,
+                  batch_size: int = 64) -> dict[str, float]:
+    """Means over ``samples`` of the decision ``model`` makes with ``margin`` and fall ``gate``
+    (see PROBE_KEYS)."""
     model.eval()
     device = next(model.parameters()).device
     per: dict[str, list[torch.Tensor]] = defaultdict(list)
     for batch in DataLoader(samples, batch_size=batch_size, shuffle=False):
         batch = {k: v.to(device) for k, v in batch.items()}
-        chosen, out = model.choose(model.context(batch), margin)
+        chosen, out = model.choose(model.context(batch), margin, gate=gate)
         m = selection_metrics(out["score"], batch["costs"], model.nominal_index, batch["fell"], chosen)
         m["deviates"] = (chosen != model.nominal_index).float()
         for key, value in m.items():

@@ -124,15 +124,17 @@ class CartPolicy:
 
     ``on_decision`` (studies) receives a :class:`Decision` each time. With ``hold`` the margin
     protects the command applied now (the constant candidate holding it) instead of the nominal:
-    a new command must promise more than the margin over keeping the current one.
+    a new command must promise more than the margin over keeping the current one. With
+    ``fall_gate`` it leaves that command only where the model predicts it falls with a higher
+    probability than the gate.
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
-                 hold: bool = False) -> None:
+                 hold: bool = False, fall_gate: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
-        self.hold = hold
+        self.hold, self.fall_gate = hold, fall_gate
         self.last_scores: np.ndarray | None = None
         self.last_context: np.ndarray | None = None
         self._episode: Situation | None = None
@@ -150,7 +152,7 @@ class CartPolicy:
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            chosen, outputs = self.model.choose(context, self.margin, self._kept(episode))
+            chosen, outputs = self.model.choose(context, self.margin, self._kept(episode), self.fall_gate)
             k = int(chosen[0])
             self.last_scores = outputs["score"][0].cpu().numpy()
             self.last_context = context[0].cpu().numpy()
@@ -183,7 +185,7 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
-                margin: float | None = None, hold: bool = False) -> Policy:
+                margin: float | None = None, hold: bool = False, fall_gate: float | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -197,6 +199,6 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
     if name in MODEL_BASED:
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
-        return CartPolicy(model, name, margin=margin, hold=hold)
+        return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

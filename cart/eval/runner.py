@@ -40,8 +40,9 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None, out_dir: Path | None = N
     if model is None and key.method in MODEL_BASED:
         model = load_checkpoint(checkpoint_for(cfg, key.method), scn)
     margin = None if cfg.eval.margin is None else float(cfg.eval.margin)
+    gate = None if cfg.eval.fall_gate is None else float(cfg.eval.fall_gate)
     policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha), *state_noise(cfg),
-                         margin=margin, hold=bool(cfg.eval.hold))
+                         margin=margin, hold=bool(cfg.eval.hold), fall_gate=gate)
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon),

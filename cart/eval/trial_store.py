@@ -23,7 +23,7 @@ TRIALS_FILE = "trials.jsonl"
 FINGERPRINT_FILE = "evaluation.json"
 # eval keys that choose which trials run or how they are summarised, not what a trial does
 _SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin",
-                   "noise", "hold")
+                   "noise", "hold", "fall_gate")
 
 
 _TRIAL_DATA_KEYS = ("warmup_decisions",)  # the data keys a closed-loop trial reads (cart.eval.runner)
@@ -60,6 +60,7 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
     ``eval.margin`` overrides the stored one): its trials are only reused for the same."""
     margin = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
     margin += ":hold" if cfg.eval.get("hold", False) else ""
+    margin += "" if cfg.eval.get("fall_gate") is None else f":gate={float(cfg.eval.fall_gate):g}"
     out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + margin
            for m in cfg.eval.methods if m in MODEL_BASED}
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not

@@ -99,12 +99,14 @@ class CARTModule(L.LightningModule):
         """Chosen library index per sample [B] (cart.modules.selection; margin: the model's own)."""
         return self.choose(context, margin)[0]
 
-    def choose(self, context: torch.Tensor, margin: float | None = None, keep: torch.Tensor | None = None
-               ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    def choose(self, context: torch.Tensor, margin: float | None = None, keep: torch.Tensor | None = None,
+               gate: float | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """:meth:`decide` and the per-candidate outputs it decided from (:meth:`predict`);
-        ``keep``: the candidate the margin protects per sample (default: the nominal)."""
+        ``keep``: the candidate the margin protects per sample (default: the nominal); ``gate``:
+        the fall probability of it above which the rule may leave it (default: no gate)."""
         out = self.predict(context)
-        return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost, keep), out
+        margin = self.margin if margin is None else margin
+        return select(out, self.nominal_index, margin, self.fall_cost, keep, gate), out
 
     # -- training ---------------------------------------------------------------------
     def _loss(self, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -10,6 +10,8 @@ and the decision leaves the nominal command only where the best d_k promises a g
 larger than ``margin`` (do no harm: a small predicted gain is within the model's error).
 With ``keep`` the reference is another candidate per sample (holding the command applied
 now): it is left only for a predicted gain over it above the margin (hysteresis).
+With ``gate`` the reference is also kept wherever its own predicted fall probability is at
+most ``gate``: the rule deviates only where it foresees a fall, not for small cost gains.
 A model without those heads picks the highest ranking score.
 """
 
@@ -25,15 +27,18 @@ def expected_difference(advantage: torch.Tensor, fall_prob: torch.Tensor, nomina
 
 
 def select(outputs: dict[str, torch.Tensor], nominal: int, margin: float = 0.0, fall_cost: float = 0.0,
-           keep: torch.Tensor | None = None) -> torch.Tensor:
+           keep: torch.Tensor | None = None, gate: float | None = None) -> torch.Tensor:
     """Chosen candidate per sample [B] from ``outputs`` (``score``; with heads also
     ``advantage`` and ``fall_logit``); ``keep`` [B]: the candidate the margin protects
-    (default: the nominal)."""
+    (default: the nominal); ``gate``: leave it only where its fall probability exceeds this."""
     if "advantage" not in outputs:
         return outputs["score"].argmax(dim=-1)
-    d = expected_difference(outputs["advantage"], torch.sigmoid(outputs["fall_logit"]), nominal, fall_cost)
+    fall_prob = torch.sigmoid(outputs["fall_logit"])
+    d = expected_difference(outputs["advantage"], fall_prob, nominal, fall_cost)
     reference = torch.full_like(d[:, 0], nominal, dtype=torch.long) if keep is None else keep.long()
     d = d - d.gather(-1, reference[:, None])  # exactly 0 for the reference itself
     best = d.argmin(dim=-1)
-    gain = -d.gather(-1, best[:, None]).squeeze(-1)
-    return torch.where(gain > margin, best, reference)
+    leave = -d.gather(-1, best[:, None]).squeeze(-1) > margin
+    if gate is not None:
+        leave &= fall_prob.gather(-1, reference[:, None]).squeeze(-1) > gate
+    return torch.where(leave, best, reference)
