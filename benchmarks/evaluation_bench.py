@@ -14,6 +14,7 @@ from omegaconf import DictConfig
 import cart.config.store  # noqa: F401
 from cart.errors import ConfigError
 from cart.eval.jsonsafe import json_safe
+from cart.provenance import software
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -36,6 +37,8 @@ def split_out(argv: list[str], default: Path) -> tuple[Path, list[str]]:
 
 
 def write_result(name: str, result: dict) -> dict:
+    """benchmarks/results/<name>.json, with the software and CPU it was measured with."""
+    result = {**result, "software": software()}
     (RESULTS / f"{name}.json").write_text(json.dumps(json_safe(result), indent=2))
     return result
 

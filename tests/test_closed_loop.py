@@ -112,6 +112,7 @@ def test_scenarios_resume_and_refuse_a_foreign_directory(tmp_path):
     assert foreign.returncode == 2 and "hydra.run.dir" in foreign.stderr and "Traceback" not in foreign.stderr
     assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before  # .hydra/ included
     assert (out / ".hydra" / "config.yaml").exists()
+    assert json.loads((out / ".hydra" / "software.json").read_text())["mujoco"]  # what it was measured with
 
 
 def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):

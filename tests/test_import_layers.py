@@ -15,7 +15,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "cart"
 
 # bottom to top; a module may import its own layer and those below it
 LAYERS = (
-    ("base", ("cart", "cart.errors", "cart.config", "cart.parallel", "cart.cli")),
+    ("base", ("cart", "cart.errors", "cart.config", "cart.parallel", "cart.cli", "cart.provenance")),
     ("logs", ("cart.logs",)),
     ("tss", ("cart.tss",)),
     ("sim", ("cart.sim",)),
