@@ -49,9 +49,9 @@ def variant_rule(name: str, value: str) -> tuple[str, list[str]]:
     ckpt, *rule = value.split("@")
     overrides = []
     for part in rule:
-        key, is_gate, gate = part.partition("gate=")
+        key, number = ("eval.fall_gate", part[5:]) if part.startswith("gate=") else ("eval.margin", part)
         try:
-            overrides.append(f"eval.fall_gate={float(gate)}" if is_gate and not key else f"eval.margin={float(part)}")
+            overrides.append(f"{key}={float(number)}")
         except ValueError:
             raise ConfigError(f"{name}={value}: {part!r} is neither a margin (a number) nor gate=P") from None
     return ckpt, overrides

@@ -56,12 +56,12 @@ def fingerprint(cfg: DictConfig) -> str:
 
 
 def model_digests(cfg: DictConfig) -> dict[str, str]:
-    """sha256 of each model-based method's checkpoint (and the margin it runs with, when
-    ``eval.margin`` overrides the stored one): its trials are only reused for the same."""
-    margin = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
-    margin += ":hold" if cfg.eval.get("hold", False) else ""
-    margin += "" if cfg.eval.get("fall_gate") is None else f":gate={float(cfg.eval.fall_gate):g}"
-    out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + margin
+    """sha256 of each model-based method's checkpoint, plus the decision rule it runs with where
+    ``eval.margin``, ``eval.hold`` or ``eval.fall_gate`` set one: its trials are only reused for the same."""
+    rule = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
+    rule += ":hold" if cfg.eval.get("hold", False) else ""
+    rule += "" if cfg.eval.get("fall_gate") is None else f":gate={float(cfg.eval.fall_gate):g}"
+    out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + rule
            for m in cfg.eval.methods if m in MODEL_BASED}
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not
         noise, copies = state_noise(cfg)
