@@ -10,6 +10,15 @@ constant command. A walk crosses when it reaches the goal without a fall. Per sc
 command crosses most often (then slips least). Writes benchmarks/results/constant_commands.json.
 
     python benchmarks/constant_commands.py [--seeds 6] [--workers 2]
+
+Other worlds, for a file of their own (``--out STEM``: benchmarks/results/STEM.json): ``--set
+KEY=VALUE`` (repeatable) overrides the walk's config (robot, controller, surface parameters),
+``--tss KEY=VALUE`` the library's, ``--scenarios course:look/feel,...`` picks the surfaces, e.g.
+over the learned Go2 policy (README, the paradox section):
+
+    python benchmarks/constant_commands.py --out constant_commands_go2 --speed 0.5 --duration 60 \
+        --set robot=go2_mjcf --set controller=onnx_policy --tss "tss.dhs=[0.0]" \
+        --scenarios grass_ice:grass/grass,grass_ice:grass/ice,grass_rubble:grass/rubble
 """
 
 from __future__ import annotations
@@ -18,6 +27,7 @@ import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a G
 
 import argparse
 import json
+import shlex
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -30,6 +40,7 @@ from tqdm import tqdm
 import cart.config.store  # noqa: F401
 from cart.config.paths import CONF_DIR
 from cart.experiments.paradox import constant_commands
+from cart.provenance import software
 from cart.sim.fixed_walk import walk
 from cart.tss import build_library
 
@@ -40,14 +51,25 @@ SEED_OFFSET = 4005000
 OUT = Path(__file__).parent / "results" / "constant_commands.json"
 
 
-def _config(terrain: str, look: str, feel: str, alpha: float, dh: float, seed: int):
+def _config(terrain: str, look: str, feel: str, alpha: float, dh: float, seed: int, world: tuple[str, ...]):
     with initialize_config_dir(CONF_DIR, version_base="1.3"):
         return compose("walk", overrides=[f"terrain={terrain}", f"terrain.surfaces=[{{visual:{look},physical:{feel}}}]",
-                                          "difficulty=0.3", "speed=0.6", "duration=40", f"seed={seed}",
-                                          f"alpha={alpha}", f"dh={dh}"])
+                                          "difficulty=0.3", f"seed={seed}", f"alpha={alpha}", f"dh={dh}", *world])
 
 
-def _walk(job: tuple[str, str, str, float, float, int]) -> dict:
+def _scenarios(text: str) -> list[tuple[str, str, str]]:
+    """"course:look/feel,..." -> [(course, look, feel)]; a malformed entry is one line naming it."""
+    out = []
+    for item in text.split(","):
+        course, _, surface = item.partition(":")
+        look, _, feel = surface.partition("/")
+        if not (course and look and feel):
+            raise SystemExit(f"error: --scenarios: {item!r} is not course:look/feel (e.g. grass_ice:grass/ice)")
+        out.append((course, look, feel))
+    return out
+
+
+def _walk(job: tuple) -> dict:
     m = walk(_config(*job))
     return {"success": bool(m["success"]), "fell": bool(m["fell"]), "time": float(m["time"]),
             "slip_per_s": float(m["slip"]) / max(float(m["time"]), 1e-9),
@@ -58,16 +80,26 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=6)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--speed", type=float, default=0.6, help="reference speed (m/s)")
+    parser.add_argument("--duration", type=float, default=40.0, help="walk length limit (s)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="walk config override")
+    parser.add_argument("--tss", action="append", default=[], metavar="KEY=VALUE", help="library override")
+    parser.add_argument("--scenarios", type=_scenarios, default=SCENARIOS, help="course:look/feel,...")
+    parser.add_argument("--out", default=OUT.stem, help="benchmarks/results/OUT.json")
     args = parser.parse_args()
+    if not args.out or "/" in args.out:
+        raise SystemExit(f"error: --out {args.out!r}: a file stem (benchmarks/results/STEM.json), no '/'")
+    world = (f"speed={args.speed}", f"duration={args.duration}", *args.set)
     with initialize_config_dir(CONF_DIR, version_base="1.3"):
-        library = build_library(OmegaConf.to_object(compose("train").tss))
+        library = build_library(OmegaConf.to_object(compose("train", overrides=args.tss).tss))
     commands = sorted(constant_commands(library.sequences))
-    jobs = [(t, look, feel, a, d, SEED_OFFSET + s) for t, look, feel in SCENARIOS for a, d in commands
+    nominal = min(commands, key=lambda c: (abs(c[0] - 1.0), abs(c[1])))  # (1.0, 0.0) in every library that has it
+    jobs = [(t, look, feel, a, d, SEED_OFFSET + s, world) for t, look, feel in args.scenarios for a, d in commands
             for s in range(args.seeds)]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(tqdm(pool.map(_walk, jobs), total=len(jobs), desc="walks", unit="walk"))
     rows: dict[str, dict] = {}
-    for (t, look, feel, a, d, _), r in zip(jobs, results, strict=True):
+    for (t, look, feel, a, d, _, _), r in zip(jobs, results, strict=True):
         row = rows.setdefault(f"{t}:{look}/{feel}", {"course": t, "surface": f"{look}/{feel}", "commands": {}})
         row["commands"].setdefault(f"{a:.2f},{d:+.2f}", []).append(r)
     for row in rows.values():
@@ -78,14 +110,16 @@ def main() -> None:
                           "angular_rate_var": float(np.mean([r["angular_rate_var"] for r in trials]))}
         row["commands"] = table
         row["best"] = min(table, key=lambda k: (-table[k]["crossed"], table[k]["slip_per_s"]))
-    out = {"command": " ".join(["python", "benchmarks/constant_commands.py", *sys.argv[1:]]), "robot": "anymal",
-           "difficulty": 0.3, "speed": 0.6, "duration_s": 40, "seed_offset": SEED_OFFSET,
-           "scenarios": list(rows.values())}
-    OUT.write_text(json.dumps(out, indent=1) + "\n")
+    robot = next((a.split("=", 1)[1] for a in args.set if a.startswith("robot=")), "anymal")
+    out = {"command": shlex.join(["python", "benchmarks/constant_commands.py", *sys.argv[1:]]), "robot": robot,
+           "difficulty": 0.3, "speed": args.speed, "duration_s": args.duration, "seed_offset": SEED_OFFSET,
+           "overrides": list(args.set), "scenarios": list(rows.values()), "software": software()}
+    (OUT.parent / f"{args.out}.json").write_text(json.dumps(out, indent=1) + "\n")
+    key = f"{nominal[0]:.2f},{nominal[1]:+.2f}"
     for row in rows.values():
-        best, nominal = row["commands"][row["best"]], row["commands"]["1.00,+0.00"]
+        best, nominal_row = row["commands"][row["best"]], row["commands"][key]
         print(f"{row['course']:>12} {row['surface']:>12}: best ({row['best']}) crossed "
-              f"{best['crossed']}/{best['seeds']}; nominal {nominal['crossed']}/{nominal['seeds']}")
+              f"{best['crossed']}/{best['seeds']}; nominal {nominal_row['crossed']}/{nominal_row['seeds']}")
 
 
 if __name__ == "__main__":

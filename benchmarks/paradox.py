@@ -11,7 +11,12 @@ look, differ in feel and in best command), ``switch_fraction`` / ``switch_fracti
 and ``switch_latency_s`` (weighted by paradox visits), ``feel_following`` (per method and
 paradox surface), and ``methods`` (per method, the mean over the courses' results).
 
-    python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [study overrides ...]
+    python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [result=STEM] [courses=A,B,..]
+        [study overrides ...]
+
+``result=STEM`` writes benchmarks/results/STEM.json instead (another robot's or model's study beside
+the first, e.g. ``result=paradox_go2`` over the learned Go2 policy); ``courses`` picks the paradox
+courses (default snow_grass,grass_ice,grass_rubble; also ice_grass, ice's look over grass).
 """
 
 from __future__ import annotations
@@ -22,10 +27,13 @@ import sys
 import tempfile
 from pathlib import Path
 
+from cart.provenance import software
+
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "benchmarks" / "results" / "paradox.json"
-DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "grass_ice": "looks safe, is dangerous",
-              "grass_rubble": "looks safe, is dangerous (hidden stones)"}
+RESULTS = ROOT / "benchmarks" / "results"
+DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "ice_grass": "looks dangerous, is safe (ice's look)",
+              "grass_ice": "looks safe, is dangerous", "grass_rubble": "looks safe, is dangerous (hidden stones)"}
+COURSES = ("snow_grass", "grass_ice", "grass_rubble")  # the default; courses=a,b,... picks others
 
 
 def _weighted(directions: dict, key: str, weight: str) -> float | None:
@@ -59,23 +67,33 @@ def pooled(directions: dict) -> dict:
             "switch_latency_s": _weighted(directions, "switch_latency_s", "followed_visits"),
             "feel_following": {m: {s: v for d in directions.values() for s, v in d.get("feel_following", {})
                                    .get(m, {}).items()} for m in ("cart", "vision_only", "oracle")},
-            "methods": methods}
+            "methods": methods,
+            "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")}}
 
 
 def main() -> None:
-    overrides = sys.argv[1:]
+    def own(key: str, default: str) -> str:
+        return next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith(f"{key}=")), default)
+
+    stem, courses = own("result", "paradox"), own("courses", ",".join(COURSES)).split(",")
+    overrides = [a for a in sys.argv[1:] if not a.startswith(("result=", "courses="))]
+    if not stem or "/" in stem:
+        sys.exit(f"error: result={stem!r}: a file stem (benchmarks/results/STEM.json), no '/'")
+    unknown = [c for c in courses if c not in DIRECTIONS]
+    if unknown:
+        sys.exit(f"error: courses: {unknown[0]!r} is not a paradox course; allowed: {', '.join(DIRECTIONS)}")
     directions = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for terrain in DIRECTIONS:
+        for terrain in courses:
             out = Path(tmp) / f"{terrain}.json"
             run = subprocess.run([sys.executable, "-m", "cart.experiments.snow_grass", f"terrain={terrain}",
                                   *overrides, f"study.results_json={out}"], cwd=ROOT)
             if run.returncode != 0:
                 sys.exit(run.returncode)
             directions[terrain] = {"direction": DIRECTIONS[terrain], **json.loads(out.read_text())}
-    result = {"command": " ".join(["python", "benchmarks/paradox.py", *overrides]), **pooled(directions),
-              "directions": directions}
-    OUT.write_text(json.dumps(result, indent=1) + "\n")
+    result = {"command": " ".join(["python", "benchmarks/paradox.py", *sys.argv[1:]]), **pooled(directions),
+              "directions": directions, "software": software()}
+    (RESULTS / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps({k: result[k] for k in ("switch_fraction", "switch_fraction_vision_only", "switch_latency_s")}))
 
 

@@ -80,7 +80,10 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle"}
     for metrics in saved["methods"].values():
-        assert {"time", "slip", "fell", "angular_rate_var"} <= set(metrics)
+        assert {"time", "slip", "slip_per_m", "fell", "angular_rate_var"} <= set(metrics)
+    assert saved["paired"]["cart_vs_nominal"]["courses"] == 1  # the same held-out course, paired by seed
+    trials = (tmp_path / "out" / "trials.csv").read_text().splitlines()
+    assert trials[0].startswith("method,seed,") and len(trials) == 1 + 3  # one row per method's trial
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
     assert set(saved["oracle_best_commands"]) == set(saved["oracle_commands"])  # expected-cost bests, same surfaces
     assert all(len(v["costs"]) == 12 for v in saved["oracle_expected_cost_table"].values())  # every constant command
@@ -136,6 +139,18 @@ def test_paper_scale_composes_for_training_and_studies():
     assert cfg.study.name == "success_vs_difficulty" and cfg.eval.trials == 100
     assert list(cfg.eval.terrains) == ["boxes", "rough", "slope_up", "slope_down"]
 
+
+
+def test_the_go2_paradox_experiment_sets_the_world_of_training_and_of_the_study():
+    """The study must drive the world the model was trained in: the experiment's robot, controller
+    and velocity-only library reach the study's config (the study itself names no robot)."""
+    train = compose("train", "experiment=go2_paradox")
+    study = compose("studies/snow_grass", "experiment=go2_paradox", "terrain=grass_rubble")
+    for cfg in (train, study):
+        assert (cfg.robot.name, list(cfg.tss.dhs), cfg.task.speed) == ("go2_mjcf", [0.0], 0.5)
+        assert cfg.controller._target_.endswith("OnnxPolicyController")
+    assert (train.terrain.name, study.terrain.name) == ("paradox_train", "grass_rubble")
+    assert compose("studies/snow_grass").robot.name == "anymal"
 
 def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
     result = subprocess.run([sys.executable, "-m", "cart.experiments", "dq_vibration", "study.speeds=[0.4]",

@@ -28,7 +28,7 @@ def _surfaces(course) -> list[tuple[str, str]]:
     return [(t.visual, t.physical) for t in course.tiles[1:-1]]
 
 
-@pytest.mark.parametrize("terrain", ["snow_grass", "grass_ice"])
+@pytest.mark.parametrize("terrain", ["snow_grass", "ice_grass", "grass_ice"])
 def test_paradox_courses_vary_with_the_seed_and_hold_every_surface_equally(terrain):
     a, b = _course(f"terrain={terrain}", seed=0), _course(f"terrain={terrain}", seed=1)
     for course in (a, b):
@@ -90,11 +90,26 @@ def test_command_table_and_switch_latency_on_a_hand_example():
     same = {"grass": (1.0, 0.04), "ice": (1.0, 0.04)}  # one command on both classes: nothing to follow
     assert paradox.follow_latencies([row], same) == [] and math.isnan(paradox.switch_fraction([]))
     assert paradox.switch_fraction([3.0]) == 0.0
-    m = paradox.method_metrics([{**row, "time": 10.0, "slip": 2.0, "fell": True, "success": False,
+    m = paradox.method_metrics([{**row, "time": 10.0, "slip": 2.0, "distance": 4.0, "fell": True, "success": False,
                                  "angular_rate_var": 0.3},
-                                {**row, "time": 20.0, "slip": 2.0, "fell": False, "success": True,
+                                {**row, "time": 20.0, "slip": 2.0, "distance": 10.0, "fell": False, "success": True,
                                  "angular_rate_var": 0.1}])
-    assert m == pytest.approx({"time": 15.0, "slip": 0.15, "fell": 0.5, "success": 0.5, "angular_rate_var": 0.2})
+    assert m == pytest.approx({"time": 15.0, "slip": 0.15, "slip_per_m": 4.0 / 14.0, "fell": 0.5, "success": 0.5,
+                               "angular_rate_var": 0.2})
+
+
+def test_paired_against_pairs_courses_by_seed_and_times_only_courses_both_crossed():
+    def trial(seed, time, slip, success=True, fell=False):
+        return {"seed": seed, "time": time, "slip": slip, "success": success, "fell": fell}
+
+    by_method = {"cart": [trial(1, 10.0, 1.0), trial(2, 30.0, 3.0, success=False, fell=True), trial(3, 20.0, 2.0)],
+                 "vision_only": [trial(3, 25.0, 4.0), trial(1, 15.0, 2.0), trial(2, 20.0, 2.0)]}
+    out = paradox.paired_against(by_method, "cart", "vision_only", np.random.default_rng(0), n_boot=200)
+    assert out["courses"] == 3 and out["time_courses"] == 2 and out["falls"] == [1, 0]
+    assert out["time_ratio"] == pytest.approx((10 + 20) / (15 + 25))  # course 2 not crossed by cart: left out
+    assert out["slip_ratio"] == pytest.approx((1 + 3 + 2) / (2 + 2 + 4))
+    lo, hi = out["time_ratio_ci95"]
+    assert lo <= out["time_ratio"] <= hi
 
 
 def test_expected_cost_table_and_contrasts_on_a_hand_example():
@@ -225,3 +240,31 @@ def test_paradox_benchmark_pools_the_courses():
     assert pooled["switch_fraction"] == pytest.approx((1.0 * 1 + 0.5 * 3) / 4)  # weighted by visits
     assert len(pooled["best_command_contrasts"]) == 2 and pooled["feel_following"]["cart"] == {"x/y": 0.9}
     assert pooled["methods"]["cart"] == {"time": 20.0, "fell": 0.5}
+
+
+def test_paradox_benchmark_refuses_a_result_path_or_an_unknown_course_in_one_line():
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paradox.py"), "result=../elsewhere"],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode != 0
+    assert run.stderr.strip().splitlines()[-1].startswith("error: result='../elsewhere'")
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paradox.py"), "courses=grass_ice,rough"],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode != 0 and "error: courses: 'rough' is not a paradox course" in run.stderr
+
+
+def test_constant_commands_benchmark_refuses_a_malformed_scenario_in_one_line():
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "constant_commands.py"), "--scenarios",
+                          "grass_ice:grass"], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode != 0
+    assert run.stderr.strip().splitlines()[-1] == ("error: --scenarios: 'grass_ice:grass' is not course:look/feel "
+                                                   "(e.g. grass_ice:grass/ice)")

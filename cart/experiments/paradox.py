@@ -1,4 +1,5 @@
-"""Pure analysis of the visual-texture paradox from closed-loop trial rows (numpy only).
+"""Pure analysis of the visual-texture paradox from closed-loop trial rows (numpy only; the
+paired bootstrap is cart.eval.paired's).
 
 A trial row (``cart.eval.closed_loop.run_trial``) carries, per decision, the command
 (``alpha_profile``, ``dh_profile``) and the ground under the base (``surface_profile``,
@@ -11,6 +12,8 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+
+from cart.eval.paired import mean_ratio, paired_bootstrap
 
 Command = tuple[float, float]
 
@@ -81,13 +84,47 @@ def switch_fraction(latencies: list[float], within: int = 2) -> float:
 
 
 def method_metrics(rows: list[dict]) -> dict[str, float]:
-    """Time, slip per second, fall rate and angular-rate variance over a method's trials."""
+    """Time, slip per second and per metre walked, fall rate and angular-rate variance over a
+    method's trials. Per second a slower command on a slippery tile spends a larger share of the
+    trial there and so can slip more per second while it slips less over the course; per metre
+    walked (all trials' slip over all their distance) counts the slip it takes to cover ground."""
     time = np.array([float(r["time"]) for r in rows])
     slip = np.array([float(r["slip"]) for r in rows])  # metres over the trial
+    distance = np.array([float(r["distance"]) for r in rows])
     return {"time": float(time.mean()), "slip": float(np.mean(slip / np.maximum(time, 1e-9))),
+            # pooled, not a mean of ratios: a trial that stalls in place would weigh without bound
+            "slip_per_m": float(slip.sum() / max(float(distance.sum()), 1e-9)),
             "fell": float(np.mean([bool(r["fell"]) for r in rows])),
             "success": float(np.mean([bool(r["success"]) for r in rows])),
             "angular_rate_var": float(np.mean([float(r["angular_rate_var"]) for r in rows]))}
+
+
+def paired_against(by_method: dict[str, list[dict]], method: str, baseline: str, rng: np.random.Generator,
+                   n_boot: int = 1000) -> dict:
+    """``method`` against ``baseline`` course by course (rows paired by ``seed``: the same course):
+    time ratio on the courses both crossed, slip ratio (metres slid over the course, all courses)
+    and slip-per-second ratio, each with a paired 95 % bootstrap CI, and the falls of each."""
+    mine = {int(r["seed"]): r for r in by_method[method]}
+    theirs = {int(r["seed"]): r for r in by_method[baseline]}
+    seeds = sorted(set(mine) & set(theirs))
+
+    crossed = [k for k in seeds if mine[k]["success"] and theirs[k]["success"]]
+
+    def arrays(key, only_crossed: bool):
+        keep = crossed if only_crossed else seeds
+        return (np.array([key(mine[k]) for k in keep], dtype=float),
+                np.array([key(theirs[k]) for k in keep], dtype=float))
+
+    out: dict = {"courses": len(seeds), "time_courses": len(crossed)}
+    measures = {"time_ratio": (lambda r: float(r["time"]), True),
+                "slip_ratio": (lambda r: float(r["slip"]), False),
+                "slip_per_s_ratio": (lambda r: float(r["slip"]) / max(float(r["time"]), 1e-9), False)}
+    for name, (key, only_crossed) in measures.items():
+        a, b = arrays(key, only_crossed)
+        value, lo, hi = paired_bootstrap(a, b, mean_ratio, rng, n_boot)
+        out[name], out[f"{name}_ci95"] = value, [lo, hi]
+    out["falls"] = [int(sum(bool(mine[k]["fell"]) for k in seeds)), int(sum(bool(theirs[k]["fell"]) for k in seeds))]
+    return out
 
 
 def constant_commands(sequences: np.ndarray) -> dict[Command, int]:

@@ -15,8 +15,9 @@ grass-looking ice, or grass over rubble's hidden stones).
    decisions until a method's command is the one it gives on true tiles of that feel
    (``switch_fraction``: within 2), where its mean command on paradox tiles lies between its
    means on the look's and the feel's true tiles (``feel_following``), and time, slip per
-   second, falls and angular-rate variance per method (``cart.experiments.paradox``).
-Writes decisions.csv, assignment.png, commands.csv, summary.md and, with
+   second and per metre walked, falls and angular-rate variance per method (``cart.experiments.paradox``).
+Writes decisions.csv, assignment.png, commands.csv, trials.csv (each method's trials on the
+held-out courses), summary.md (with CART paired against vision_only and nominal) and, with
 ``study.results_json``, that JSON file too.
 """
 
@@ -170,24 +171,25 @@ def _plot(path: Path, rows: list[dict], classes: tuple[str, ...]) -> None:
 
 
 def _plot_profiles(path: Path, rows: dict[str, dict], dt: float, surface_colour: dict[str, tuple]) -> None:
-    """One held-out course: the surface strip (look above, feel below) under each method's command."""
-    fig = Figure(figsize=(9, 1.2 + 1.1 * len(rows)))
-    axes = fig.subplots(len(rows) + 1, 1, sharex=True, squeeze=False)[:, 0]
-    longest = max(rows.values(), key=lambda r: len(r["surface_profile"]))  # a fall ends the others' strips early
-    for i, surface in enumerate(longest["surface_profile"]):
-        visual, physical = surface.split("/")
-        axes[0].axvspan(i * dt, (i + 1) * dt, 0.5, 1.0, color=surface_colour[visual], lw=0)
-        axes[0].axvspan(i * dt, (i + 1) * dt, 0.0, 0.5, color=surface_colour[physical], lw=0)
-    axes[0].set_yticks([0.25, 0.75], ["feel", "look"])
-    axes[0].set_title("course: look (top) and feel (bottom) under the base at each decision; a line that "
-                      "stops early fell", fontsize=8)
-    for ax, (method, row) in zip(axes[1:], rows.items(), strict=True):
+    """One held-out course: each method's command over time above the ground under its own base
+    (a band: look above, feel below; methods reach a tile at different times), and how it ended."""
+    fig = Figure(figsize=(9, 0.6 + 1.3 * len(rows)))
+    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (method, row) in zip(axes, rows.items(), strict=True):
+        for i, surface in enumerate(row["surface_profile"]):
+            visual, physical = surface.split("/")
+            ax.axvspan(i * dt, (i + 1) * dt, 0.09, 0.18, color=surface_colour[visual], lw=0)
+            ax.axvspan(i * dt, (i + 1) * dt, 0.0, 0.09, color=surface_colour[physical], lw=0)
         t = np.arange(len(row["alpha_profile"])) * dt
         ax.step(t, row["alpha_profile"], where="post", label="alpha")
         ax.step(t, 1 + 10 * np.asarray(row["dh_profile"]), where="post", label="1 + 10 dh")
+        end = "fell" if row["fell"] else "goal" if row["success"] else "time limit"
+        ax.annotate(end, (len(t) * dt, 1.45), fontsize=7, ha="right")
         ax.set_ylabel(method, fontsize=8)
-        ax.set_ylim(0.4, 1.6)
-    axes[1].legend(fontsize=7, ncol=2)
+        ax.set_ylim(0.2, 1.6)
+    axes[0].legend(fontsize=7, ncol=2, loc="upper left")
+    axes[0].set_title("commands over one held-out course; band under each: the look (upper) and feel (lower) "
+                      "under that method's base", fontsize=8)
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -274,6 +276,9 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
         out["oracle_expected_cost_table"] = best
         out["best_command_contrasts"] = paradox.best_command_contrasts(by_method["oracle"], sequences, best,
                                                                        np.random.default_rng(0))
+    rng = np.random.default_rng(0)
+    out["paired"] = {f"cart_vs_{b}": paradox.paired_against(by_method, "cart", b, rng)
+                     for b in ("vision_only", "nominal") if "cart" in by_method and b in by_method}
     for method, key in (("cart", ""), ("vision_only", "_vision_only")):
         if method not in by_method:
             continue
@@ -325,13 +330,16 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                 for m, table in compared["command_tables"].items() for surface, v in table.items()]
         write_csv(out / "commands.csv", [dict(zip(["method", "surface", "command", "share", "mean_alpha", "mean_dh",
                                                    "decisions"], r, strict=True)) for r in rows])
+        write_csv(out / "trials.csv", [{"method": m, **{k: r[k] for k in TRIAL_COLUMNS}}
+                                       for m, trials in measured["compared"].items() for r in trials])
         lines += [f"Held-out comparison courses ({s.compare_trials} per method): most frequent command per "
                   "look/feel surface (the oracle's row is the best-command table):", "",
                   *markdown_table(["method", "look/feel", "most frequent (alpha, dh)", "share", "mean alpha",
                                    "mean dh", "decisions"], rows), "",
-                  *markdown_table(["method", "time (s)", "slip (m/s)", "fell", "success", "angular-rate var"],
-                                  [[m, f"{v['time']:.1f}", f"{v['slip']:.3f}", f"{v['fell']:.2f}",
-                                    f"{v['success']:.2f}", f"{v['angular_rate_var']:.3f}"]
+                  *markdown_table(["method", "time (s)", "slip (m/s)", "slip per metre walked", "fell", "success",
+                                   "angular-rate var"],
+                                  [[m, f"{v['time']:.1f}", f"{v['slip']:.3f}", f"{v['slip_per_m']:.3f}",
+                                    f"{v['fell']:.2f}", f"{v['success']:.2f}", f"{v['angular_rate_var']:.3f}"]
                                    for m, v in compared["methods"].items()]), ""]
         if "oracle_expected_cost_table" in compared:
             lines += ["The oracle's best constant command in expected cost (its candidates' labelled costs averaged "
@@ -356,6 +364,12 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                              "within 2 decisions" if visits else
                              f"- switch_fraction{key}: undefined, its most frequent commands on the two true "
                              "classes are the same")
+        for name, cmp in compared["paired"].items():
+            lines.append(f"- {name.replace('_', ' ')}, paired over {cmp['courses']} courses (95 % CI): time x"
+                         f"{cmp['time_ratio']:.2f} [{cmp['time_ratio_ci95'][0]:.2f}, {cmp['time_ratio_ci95'][1]:.2f}] "
+                         f"on the {cmp['time_courses']} both crossed; slip over the course x{cmp['slip_ratio']:.2f} "
+                         f"[{cmp['slip_ratio_ci95'][0]:.2f}, {cmp['slip_ratio_ci95'][1]:.2f}]; slip per second x"
+                         f"{cmp['slip_per_s_ratio']:.2f}; falls {cmp['falls'][0]} vs {cmp['falls'][1]}")
         first = {m: rows[0] for m, rows in measured["compared"].items()}
         # a feel is drawn in the colour of the look of the same name (each physical class has one)
         _plot_profiles(out / "command_profiles.png", first, dt, OmegaConf.to_object(cfg.surfaces).visual_rgb())
@@ -380,6 +394,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
 
 
 
+TRIAL_COLUMNS = ("seed", "success", "fell", "time", "distance", "slip", "angular_rate_var")  # trials.csv, per method
 STUDY = Study("snow_grass", validate, run, report)
 
 

@@ -4,12 +4,12 @@
 # terrain=grass_rubble: grass over hidden stones). Context centroids of snow and grass from labelled runs; along a
 # traversal, which centroid the context is nearest to, and when it switches on the
 # paradox tile. python -m cart.experiments.snow_grass ckpt=<python train.py experiment=anymal_snow_grass>/model.pt
-# The shared study settings are conf/study.yaml; experiment=paper adds the paper's scale.
+# The shared study settings are conf/study.yaml; experiment=paper adds the paper's scale, and
+# experiment=go2_paradox runs it over the learned Go2 policy (robot ANYmal unless an experiment says).
 defaults:
   - /study
   - _self_
   - /experiment: null  # experiment=paper on the command line: the paper's scale, over the study's settings
-  - override /robot: anymal
   - override /terrain: snow_grass
 
 difficulty: 0.3  # rough tiles of +-5 cm under the surfaces: on ice there the nominal command falls (README)
