@@ -15,7 +15,7 @@ import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a G
 
 import shlex
 
-from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_result
+from evaluation_bench import RESULTS, check_stem, evaluation_config, run, split_arg, split_out, write_result
 
 from cart.errors import ConfigError
 from cart.eval.headline import headline_with_terrains
@@ -27,8 +27,8 @@ DEFAULTS = ["terrain=hard4", "eval.terrains=[rough,boxes,slope_up,slope_down]", 
 
 def main(argv: list[str]) -> dict:
     out, overrides = split_out(argv, RESULTS / "closed_loop_run")
-    stem = next((a.split("=", 1)[1] for a in overrides if a.startswith("result=")), "closed_loop")
-    overrides = [a for a in overrides if not a.startswith("result=")]
+    stem, overrides = split_arg(overrides, "result", "closed_loop")
+    check_stem("result=", stem)
     cfg = evaluation_config([*DEFAULTS, *overrides])
     if not cfg.ckpt:
         raise ConfigError("ckpt: the closed_loop model is required (python train.py experiment=closed_loop)")

@@ -26,21 +26,21 @@ from __future__ import annotations
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 import argparse
-import json
 import shlex
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
 import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from tqdm import tqdm
 
+from evaluation_bench import check_stem, write_result
+
 import cart.config.store  # noqa: F401
 from cart.config.paths import CONF_DIR
+from cart.errors import ConfigError
 from cart.experiments.paradox import constant_commands
-from cart.provenance import software
 from cart.sim.fixed_walk import walk
 from cart.tss import build_library
 
@@ -48,7 +48,7 @@ from cart.tss import build_library
 SCENARIOS = [("grass_rubble", "grass", "grass"), ("grass_rubble", "grass", "rubble"),
              ("grass_ice", "grass", "grass"), ("grass_ice", "grass", "ice")]
 SEED_OFFSET = 4005000
-OUT = Path(__file__).parent / "results" / "constant_commands.json"
+OUT = "constant_commands"  # benchmarks/results/OUT.json unless --out says
 
 
 def _config(terrain: str, look: str, feel: str, alpha: float, dh: float, seed: int, world: tuple[str, ...]):
@@ -85,10 +85,12 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="walk config override")
     parser.add_argument("--tss", action="append", default=[], metavar="KEY=VALUE", help="library override")
     parser.add_argument("--scenarios", type=_scenarios, default=SCENARIOS, help="course:look/feel,...")
-    parser.add_argument("--out", default=OUT.stem, help="benchmarks/results/OUT.json")
+    parser.add_argument("--out", default=OUT, help="benchmarks/results/OUT.json")
     args = parser.parse_args()
-    if not args.out or "/" in args.out:
-        raise SystemExit(f"error: --out {args.out!r}: a file stem (benchmarks/results/STEM.json), no '/'")
+    try:
+        check_stem("--out ", args.out)
+    except ConfigError as err:
+        raise SystemExit(f"error: {err}") from None
     world = (f"speed={args.speed}", f"duration={args.duration}", *args.set)
     with initialize_config_dir(CONF_DIR, version_base="1.3"):
         library = build_library(OmegaConf.to_object(compose("train", overrides=args.tss).tss))
@@ -113,8 +115,8 @@ def main() -> None:
     robot = next((a.split("=", 1)[1] for a in args.set if a.startswith("robot=")), "anymal")
     out = {"command": shlex.join(["python", "benchmarks/constant_commands.py", *sys.argv[1:]]), "robot": robot,
            "difficulty": 0.3, "speed": args.speed, "duration_s": args.duration, "seed_offset": SEED_OFFSET,
-           "overrides": list(args.set), "scenarios": list(rows.values()), "software": software()}
-    (OUT.parent / f"{args.out}.json").write_text(json.dumps(out, indent=1) + "\n")
+           "overrides": list(args.set), "scenarios": list(rows.values())}
+    write_result(args.out, out)
     key = f"{nominal[0]:.2f},{nominal[1]:+.2f}"
     for row in rows.values():
         best, nominal_row = row["commands"][row["best"]], row["commands"][key]

@@ -25,15 +25,28 @@ def evaluation_config(overrides: list[str]) -> DictConfig:
         return compose("evaluate", overrides=overrides)
 
 
-def split_out(argv: list[str], default: Path) -> tuple[Path, list[str]]:
-    """``out=DIR`` (the resumable trial directory) and the remaining arguments."""
-    out, rest = default, []
+def split_arg(argv: list[str], key: str, default: str) -> tuple[str, list[str]]:
+    """The benchmark's own ``key=VALUE`` (the last one given, else ``default``) and the remaining arguments."""
+    value, rest = default, []
     for arg in argv:
-        if arg.startswith("out="):
-            out = Path(arg.split("=", 1)[1])
+        if arg.startswith(f"{key}="):
+            value = arg.split("=", 1)[1]
         else:
             rest.append(arg)
-    return out, rest
+    return value, rest
+
+
+def split_out(argv: list[str], default: Path) -> tuple[Path, list[str]]:
+    """``out=DIR`` (the resumable trial directory) and the remaining arguments."""
+    out, rest = split_arg(argv, "out", str(default))
+    return Path(out), rest
+
+
+def check_stem(option: str, stem: str) -> str:
+    """``stem`` if it names a file in benchmarks/results/ (checked before the work, not after it)."""
+    if not stem or "/" in stem:
+        raise ConfigError(f"{option}{stem!r}: a file stem (benchmarks/results/STEM.json), no '/'")
+    return stem
 
 
 def write_result(name: str, result: dict) -> dict:

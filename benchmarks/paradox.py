@@ -27,10 +27,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from cart.provenance import software
+from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
+from cart.errors import ConfigError
+
 DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "ice_grass": "looks dangerous, is safe (ice's look)",
               "grass_ice": "looks safe, is dangerous", "grass_rubble": "looks safe, is dangerous (hidden stones)"}
 COURSES = ("snow_grass", "grass_ice", "grass_rubble")  # the default; courses=a,b,... picks others
@@ -71,31 +71,26 @@ def pooled(directions: dict) -> dict:
             "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")}}
 
 
-def main() -> None:
-    def own(key: str, default: str) -> str:
-        return next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith(f"{key}=")), default)
-
-    stem, courses = own("result", "paradox"), own("courses", ",".join(COURSES)).split(",")
-    overrides = [a for a in sys.argv[1:] if not a.startswith(("result=", "courses="))]
-    if not stem or "/" in stem:
-        sys.exit(f"error: result={stem!r}: a file stem (benchmarks/results/STEM.json), no '/'")
-    unknown = [c for c in courses if c not in DIRECTIONS]
+def main(argv: list[str]) -> dict:
+    stem, rest = split_arg(argv, "result", "paradox")
+    courses, overrides = split_arg(rest, "courses", ",".join(COURSES))
+    check_stem("result=", stem)
+    unknown = [c for c in courses.split(",") if c not in DIRECTIONS]
     if unknown:
-        sys.exit(f"error: courses: {unknown[0]!r} is not a paradox course; allowed: {', '.join(DIRECTIONS)}")
+        raise ConfigError(f"courses: {unknown[0]!r} is not a paradox course; allowed: {', '.join(DIRECTIONS)}")
     directions = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for terrain in courses:
+        for terrain in courses.split(","):
             out = Path(tmp) / f"{terrain}.json"
-            run = subprocess.run([sys.executable, "-m", "cart.experiments.snow_grass", f"terrain={terrain}",
-                                  *overrides, f"study.results_json={out}"], cwd=ROOT)
-            if run.returncode != 0:
-                sys.exit(run.returncode)
+            study = subprocess.run([sys.executable, "-m", "cart.experiments.snow_grass", f"terrain={terrain}",
+                                    *overrides, f"study.results_json={out}"], cwd=ROOT)
+            if study.returncode != 0:
+                sys.exit(study.returncode)
             directions[terrain] = {"direction": DIRECTIONS[terrain], **json.loads(out.read_text())}
-    result = {"command": " ".join(["python", "benchmarks/paradox.py", *sys.argv[1:]]), **pooled(directions),
-              "directions": directions, "software": software()}
-    (RESULTS / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps({k: result[k] for k in ("switch_fraction", "switch_fraction_vision_only", "switch_latency_s")}))
+    result = write_result(stem, {"command": " ".join(["python", "benchmarks/paradox.py", *argv]),
+                                 **pooled(directions), "directions": directions})
+    return {k: result[k] for k in ("switch_fraction", "switch_fraction_vision_only", "switch_latency_s")}
 
 
 if __name__ == "__main__":
-    main()
+    run(main)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -21,6 +22,18 @@ from cart.sim.setup import controller_factory, world_from_config
 from cart.sim.world import place_robot
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def load_benchmark(stem: str):
+    """benchmarks/<stem>.py as a module, with benchmarks/ importable as it is when run as a script."""
+    spec = importlib.util.spec_from_file_location(stem, ROOT / "benchmarks" / f"{stem}.py")
+    bench = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        spec.loader.exec_module(bench)
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    return bench
 CONF = ROOT / "conf"
 
 

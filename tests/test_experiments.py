@@ -140,7 +140,6 @@ def test_paper_scale_composes_for_training_and_studies():
     assert list(cfg.eval.terrains) == ["boxes", "rough", "slope_up", "slope_down"]
 
 
-
 def test_the_go2_paradox_experiment_sets_the_world_of_training_and_of_the_study():
     """The study must drive the world the model was trained in: the experiment's robot, controller
     and velocity-only library reach the study's config (the study itself names no robot)."""
@@ -151,6 +150,7 @@ def test_the_go2_paradox_experiment_sets_the_world_of_training_and_of_the_study(
         assert cfg.controller._target_.endswith("OnnxPolicyController")
     assert (train.terrain.name, study.terrain.name) == ("paradox_train", "grass_rubble")
     assert compose("studies/snow_grass").robot.name == "anymal"
+
 
 def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
     result = subprocess.run([sys.executable, "-m", "cart.experiments", "dq_vibration", "study.speeds=[0.4]",

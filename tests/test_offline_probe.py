@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 import numpy as np
 import pytest
 import torch
-from conftest import ROOT, FirstToken, compose
+from conftest import ROOT, FirstToken, compose, load_benchmark
 from omegaconf import OmegaConf
 
 from cart.data.collect import episode_seeds
@@ -104,19 +101,8 @@ def test_probes_label_courses_no_training_data_comes_from(tmp_path):
         probe_config(cfg, "falls", 0, 0.7, 4, tmp_path)
 
 
-def _benchmark(stem: str):
-    spec = importlib.util.spec_from_file_location(stem, ROOT / "benchmarks" / f"{stem}.py")
-    bench = importlib.util.module_from_spec(spec)
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        spec.loader.exec_module(bench)
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
-    return bench
-
-
 def test_the_benchmark_names_a_bad_argument():
-    bench = _benchmark("offline_vs_closed_loop")
+    bench = load_benchmark("offline_vs_closed_loop")
     with pytest.raises(ConfigError, match="probe.size: unknown"):
         bench.parse(["ablation=x", "probe.size=3"])
     with pytest.raises(ConfigError, match="probe.samples='many'"):
@@ -137,8 +123,18 @@ def test_the_benchmark_names_a_bad_argument():
 
 
 def test_an_ablation_variant_names_its_margin_and_fall_gate():
-    rule = _benchmark("closed_loop_ablation").variant_rule
+    rule = load_benchmark("closed_loop_ablation").variant_rule
     assert rule("v", "run/model.pt") == ("run/model.pt", [])
     assert rule("v", "run/model.pt@0@gate=0.3") == ("run/model.pt", ["eval.margin=0.0", "eval.fall_gate=0.3"])
     with pytest.raises(ConfigError, match="v=m.pt@fast: 'fast' is neither a margin"):
         rule("v", "m.pt@fast")
+
+
+def test_benchmark_arguments_are_split_and_a_result_stem_is_checked_before_any_work():
+    helpers = load_benchmark("evaluation_bench")
+    assert helpers.split_arg(["a=1", "result=x", "b.c=2", "result=y"], "result", "d") == ("y", ["a=1", "b.c=2"])
+    assert helpers.split_arg(["a=1"], "result", "d") == ("d", ["a=1"])
+    out, rest = helpers.split_out(["out=/tmp/run", "eval.trials=2"], ROOT / "default")
+    assert (str(out), rest) == ("/tmp/run", ["eval.trials=2"])
+    with pytest.raises(ConfigError, match=r"result='\.\./x': a file stem"):
+        load_benchmark("closed_loop").main(["result=../x", "ckpt=/nonexistent.pt"])

@@ -4,12 +4,14 @@ pure analysis of commands per look/feel surface (cart.experiments.paradox)."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 from collections import Counter
 
 import mujoco
 import numpy as np
 import pytest
-from conftest import compose, compose_walk
+from conftest import ROOT, compose, compose_walk, load_benchmark
 from omegaconf import OmegaConf, open_dict
 
 from cart.config.schema import PhysicalClass
@@ -220,13 +222,7 @@ def test_feel_following_places_the_paradox_mean_between_the_look_and_the_feel():
 
 
 def test_paradox_benchmark_pools_the_courses():
-    import importlib.util
-
-    from conftest import ROOT
-
-    spec = importlib.util.spec_from_file_location("paradox_bench", ROOT / "benchmarks" / "paradox.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_benchmark("paradox")
 
     def course(grass_decisions: int, best: list, fraction: float | None, visits: int, following: float) -> dict:
         row = {"command": best, "decisions": grass_decisions}
@@ -243,11 +239,6 @@ def test_paradox_benchmark_pools_the_courses():
 
 
 def test_paradox_benchmark_refuses_a_result_path_or_an_unknown_course_in_one_line():
-    import subprocess
-    import sys
-
-    from conftest import ROOT
-
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paradox.py"), "result=../elsewhere"],
                          capture_output=True, text=True, cwd=ROOT)
     assert run.returncode != 0
@@ -258,11 +249,6 @@ def test_paradox_benchmark_refuses_a_result_path_or_an_unknown_course_in_one_lin
 
 
 def test_constant_commands_benchmark_refuses_a_malformed_scenario_in_one_line():
-    import subprocess
-    import sys
-
-    from conftest import ROOT
-
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "constant_commands.py"), "--scenarios",
                           "grass_ice:grass"], capture_output=True, text=True, cwd=ROOT)
     assert run.returncode != 0
