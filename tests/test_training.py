@@ -48,6 +48,9 @@ def test_every_experiment_changes_the_training_setup(name):
             if not isinstance(v, dict):
                 assert OmegaConf.select(cfg, f"{key}.{sub}") == v, f"{name}: {key}.{sub}"
     for entry in spec.get("defaults", []):  # e.g. {"override /robot": "anymal"}
+        if isinstance(entry, str):  # another experiment this one extends (tested as itself)
+            assert entry in EXPERIMENTS, f"{name}: {entry}"
+            continue
         ((key, option),) = entry.items()
         group = key.removeprefix("override /")
         if "name" in cfg[group]:
