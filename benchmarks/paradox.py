@@ -8,7 +8,9 @@ lines under ``directions`` and, at the top, the keys pooled over them: ``oracle_
 courses share keeps the one with more decisions), ``oracle_best_commands`` (the same for its
 best constant command in expected cost) with ``best_command_contrasts`` (surfaces that share a
 look, differ in feel and in best command), ``switch_fraction`` / ``switch_fraction_vision_only``
-and ``switch_latency_s`` (weighted by paradox visits), ``feel_following`` (per method and
+and ``switch_latency_s`` (weighted by paradox visits), ``feel_share`` / ``look_share`` (and
+``_vision_only``: the shares of decisions from the third on a paradox tile at the feel's and at
+the look's command, weighted by visits), ``feel_following`` (per method and
 paradox surface), and ``methods`` (per method, the mean over the courses' results).
 
     python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [result=STEM] [courses=A,B,..]
@@ -65,6 +67,8 @@ def pooled(directions: dict) -> dict:
             "switch_fraction_vision_only": _weighted(directions, "switch_fraction_vision_only",
                                                      "switch_visits_vision_only"),
             "switch_latency_s": _weighted(directions, "switch_latency_s", "followed_visits"),
+            **{f"{which}_share{key}": _weighted(directions, f"{which}_share{key}", f"held_visits{key}")
+               for which in ("feel", "look") for key in ("", "_vision_only")},
             "feel_following": {m: {s: v for d in directions.values() for s, v in d.get("feel_following", {})
                                    .get(m, {}).items()} for m in ("cart", "vision_only", "oracle")},
             "methods": methods,

@@ -90,6 +90,10 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     assert isinstance(saved["best_command_contrasts"], list)
     # null when the model commands the same on both true classes (nothing to follow)
     assert saved["switch_fraction"] is None or 0.0 <= saved["switch_fraction"] <= 1.0
+    assert saved["held_visits"] >= 0 and (saved["feel_share"] is None or 0.0 <= saved["feel_share"] <= 1.0)
+    profiles = rows(tmp_path / "out" / "profiles.csv")
+    assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle"}
+    assert {"seed", "decision", "surface", "alpha", "dh"} <= set(profiles[0])
     assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass", "concrete"}
     assert (tmp_path / "out" / "command_profiles.png").stat().st_size > 0
     for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),

@@ -92,6 +92,12 @@ def test_command_table_and_switch_latency_on_a_hand_example():
     same = {"grass": (1.0, 0.04), "ice": (1.0, 0.04)}  # one command on both classes: nothing to follow
     assert paradox.follow_latencies([row], same) == [] and math.isnan(paradox.switch_fraction([]))
     assert paradox.switch_fraction([3.0]) == 0.0
+    # first visit (fast, fast, slow): its third decision holds the feel's; the second visit is too short
+    assert paradox.held_shares([row], reference) == [(1.0, 0.0)]
+    flicker = _row(["grass/ice"] * 6, [slow, fast, fast, slow, fast, fast])
+    assert paradox.held_shares([flicker], reference) == [pytest.approx((0.25, 0.75))]
+    assert paradox.follow_latencies([flicker], reference) == [0.0]  # the first hit alone says "switched"
+    assert paradox.held_shares([row], same) == []
     m = paradox.method_metrics([{**row, "time": 10.0, "slip": 2.0, "distance": 4.0, "fell": True, "success": False,
                                  "angular_rate_var": 0.3},
                                 {**row, "time": 20.0, "slip": 2.0, "distance": 10.0, "fell": False, "success": True,
@@ -229,11 +235,13 @@ def test_paradox_benchmark_pools_the_courses():
         return {"oracle_table": {"grass/grass": row}, "oracle_expected_cost_table": {"grass/grass": row},
                 "best_command_contrasts": [{"surfaces": ["grass/grass", "grass/rubble"]}],
                 "switch_fraction": fraction, "switch_visits": visits, "feel_following": {"cart": {"x/y": following}},
+                "feel_share": following, "held_visits": visits,
                 "methods": {"cart": {"time": 10.0 * visits, "fell": 0.5}}}
 
     pooled = bench.pooled({"a": course(10, [1.0, 0.04], 1.0, 1, 0.2), "b": course(30, [0.6, 0.0], 0.5, 3, 0.9)})
     assert pooled["oracle_best_commands"] == {"grass/grass": [0.6, 0.0]}  # the course with more decisions there
     assert pooled["switch_fraction"] == pytest.approx((1.0 * 1 + 0.5 * 3) / 4)  # weighted by visits
+    assert pooled["feel_share"] == pytest.approx((0.2 * 1 + 0.9 * 3) / 4) and pooled["look_share"] is None
     assert len(pooled["best_command_contrasts"]) == 2 and pooled["feel_following"]["cart"] == {"x/y": 0.9}
     assert pooled["methods"]["cart"] == {"time": 20.0, "fell": 0.5}
 

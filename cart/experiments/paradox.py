@@ -73,6 +73,29 @@ def follow_latencies(rows: list[dict], reference: dict[str, Command]) -> list[fl
     return out
 
 
+def held_shares(rows: list[dict], reference: dict[str, Command], settle: int = 2) -> list[tuple[float, float]]:
+    """Per paradox-tile visit (the visits ``follow_latencies`` counts): the shares of its decisions
+    from the ``settle``-th on (contact has had time to tell) whose command is the feel's own
+    command ``reference[physical]`` and the look's ``reference[visual]``. The latency counts the
+    first hit only, so a method that flickers between the two commands reaches it by chance;
+    these say which one it holds. Visits of at most ``settle`` decisions are left out."""
+    out = []
+    for row in rows:
+        seq = decisions(row)
+        i = 0
+        while i < len(seq):
+            j = i
+            while j < len(seq) and seq[j][0] == seq[i][0]:
+                j += 1
+            visual, physical = seq[i][0].split("/")
+            feel, look = reference.get(physical), reference.get(visual)
+            if visual != physical and feel is not None and feel != look and j - i > settle:
+                held = [c for _, c in seq[i + settle:j]]
+                out.append((float(np.mean([c == feel for c in held])), float(np.mean([c == look for c in held]))))
+            i = j
+    return out
+
+
 def natural_commands(table: dict[str, dict]) -> dict[str, Command]:
     """Physical class -> the most frequent command on its true (non-paradox) tiles."""
     return {s.split("/")[1]: tuple(v["command"]) for s, v in table.items() if not is_paradox(s)}

@@ -13,11 +13,13 @@ grass-looking ice, or grass over rubble's hidden stones).
    each surface's most frequent command per method, the oracle's best constant command in
    expected cost (its candidates' costs averaged per surface), per paradox visit how many
    decisions until a method's command is the one it gives on true tiles of that feel
-   (``switch_fraction``: within 2), where its mean command on paradox tiles lies between its
+   (``switch_fraction``: within 2), which of the two it holds from the third decision on
+   (``feel_share``, ``look_share``), where its mean command on paradox tiles lies between its
    means on the look's and the feel's true tiles (``feel_following``), and time, slip per
    second and per metre walked, falls and angular-rate variance per method (``cart.experiments.paradox``).
 Writes decisions.csv, assignment.png, commands.csv, trials.csv (each method's trials on the
-held-out courses), summary.md (with CART paired against vision_only and nominal) and, with
+held-out courses), profiles.csv (their commands and ground per decision), summary.md (with CART
+paired against vision_only and nominal) and, with
 ``study.results_json``, that JSON file too.
 """
 
@@ -285,6 +287,10 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
         natural = paradox.natural_commands(tables[method])
         lat = paradox.follow_latencies(by_method[method], natural)
         out[f"switch_fraction{key}"] = paradox.switch_fraction(lat)
+        held = paradox.held_shares(by_method[method], natural)
+        out[f"held_visits{key}"] = len(held)
+        for i, which in enumerate(("feel", "look")):
+            out[f"{which}_share{key}"] = float(np.mean([h[i] for h in held])) if held else None
         got = [x for x in lat if np.isfinite(x)]
         out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
         out[f"followed_visits{key}"] = len(got)  # visits whose command followed the feel at all
@@ -332,6 +338,11 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                                                    "decisions"], r, strict=True)) for r in rows])
         write_csv(out / "trials.csv", [{"method": m, **{k: r[k] for k in TRIAL_COLUMNS}}
                                        for m, trials in measured["compared"].items() for r in trials])
+        # per decision, so later analyses of the commands need no rerun
+        write_csv(out / "profiles.csv", [{"method": m, "seed": r["seed"], "decision": i, "surface": surface,
+                                          "alpha": command[0], "dh": command[1]}
+                                         for m, trials in measured["compared"].items() for r in trials
+                                         for i, (surface, command) in enumerate(paradox.decisions(r))])
         lines += [f"Held-out comparison courses ({s.compare_trials} per method): most frequent command per "
                   "look/feel surface (the oracle's row is the best-command table):", "",
                   *markdown_table(["method", "look/feel", "most frequent (alpha, dh)", "share", "mean alpha",
@@ -364,6 +375,10 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                              "within 2 decisions" if visits else
                              f"- switch_fraction{key}: undefined, its most frequent commands on the two true "
                              "classes are the same")
+            if compared.get(f"held_visits{key}"):
+                lines.append(f"- held from the 3rd decision on the tile{key.replace('_', ' ')}: the feel's command on "
+                             f"{compared[f'feel_share{key}']:.2f}, the look's on {compared[f'look_share{key}']:.2f} of "
+                             f"the decisions (mean over {compared[f'held_visits{key}']} visits)")
         for name, cmp in compared["paired"].items():
             lines.append(f"- {name.replace('_', ' ')}, paired over {cmp['courses']} courses (95 % CI): time x"
                          f"{cmp['time_ratio']:.2f} [{cmp['time_ratio_ci95'][0]:.2f}, {cmp['time_ratio_ci95'][1]:.2f}] "
