@@ -98,8 +98,9 @@ def test_masking_exteroception_zeroes_the_fused_context():
     assert model(batch).shape == (2, model.sequences.shape[0])
 
 
-def run_train(tmp: Path, *overrides: str, flags: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "train.py", *flags, *TINY, f"data.root={tmp / 'data'}", *overrides],
+def run_train(tmp: Path, *overrides: str, flags: tuple[str, ...] = (), data: Path | None = None
+              ) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "train.py", *flags, *TINY, f"data.root={data or tmp / 'data'}", *overrides],
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
 
 
@@ -108,10 +109,17 @@ def last_json(result: subprocess.CompletedProcess) -> dict:
     return json.loads(result.stdout.strip().splitlines()[-1])
 
 
+@pytest.fixture(scope="module")
+def tiny_data(tmp_path_factory) -> Path:
+    """One data root for the ablation runs: a dataset lives under its config hash, so an ablation
+    that changes no data key reuses the first one's (single_step's library labels its own)."""
+    return tmp_path_factory.mktemp("tiny_data")
+
+
 @pytest.mark.parametrize("name", ["none", *ABLATIONS])
-def test_fast_dev_run_for_each_ablation(name, tmp_path):
+def test_fast_dev_run_for_each_ablation(name, tmp_path, tiny_data):
     ablation = [] if name == "none" else [f"ablation={name}"]
-    out = last_json(run_train(tmp_path, "debug=fdr", f"hydra.run.dir={tmp_path / 'run'}", *ablation))
+    out = last_json(run_train(tmp_path, "debug=fdr", f"hydra.run.dir={tmp_path / 'run'}", *ablation, data=tiny_data))
     assert math.isfinite(out["val/regret"])
     # the saved model is the ablation's: rebuilt from the file, it has exactly the encoders named
     saved, _ = load_model(tmp_path / "run" / "model.pt")
