@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: train walk data test test-all lint bench rerun-screenshot clean
+.PHONY: train walk data test test-all test-slow lint bench rerun-screenshot clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -26,11 +26,18 @@ walk: $(VENV)/.installed
 data: $(VENV)/.installed
 	$(PY) -m cart.generate $(ARGS)
 
+# Test processes (pytest-xdist): 2 fill this 2-core machine; TEST_JOBS=0 runs in this process.
+TEST_JOBS ?= 2
+
 test: $(VENV)/.installed
-	$(PY) -m pytest -q -m "not slow" $(ARGS)
+	$(PY) -m pytest -q -n $(TEST_JOBS) -m "not slow" $(ARGS)
 
 test-all: $(VENV)/.installed
-	$(PY) -m pytest -q $(ARGS)
+	$(PY) -m pytest -q -n $(TEST_JOBS) $(ARGS)
+
+# The slow acceptance runs alone (CI runs them after make test).
+test-slow: $(VENV)/.installed
+	$(PY) -m pytest -q -n $(TEST_JOBS) -m slow $(ARGS)
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check --no-cache cart tests benchmarks train.py
