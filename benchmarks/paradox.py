@@ -57,7 +57,7 @@ def pooled(directions: dict) -> dict:
         return commands
 
     methods: dict[str, dict] = {}
-    for name in {m for d in directions.values() for m in d["methods"]}:
+    for name in sorted({m for d in directions.values() for m in d["methods"]}):  # a set: sorted, for a stable file
         rows = [d["methods"][name] for d in directions.values() if name in d["methods"]]
         methods[name] = {k: sum(r[k] for r in rows) / len(rows) for k in rows[0]}
     return {"oracle_commands": per_surface("oracle_table"),
