@@ -44,42 +44,11 @@ def command_table(rows: list[dict]) -> dict[str, dict]:
     return table
 
 
-def follow_latencies(rows: list[dict], reference: dict[str, Command]) -> list[float]:
-    """Per paradox-tile visit: decisions from the first one on the tile until the command is
-    ``reference[physical]`` (the method's own command on true tiles of that feel); NaN if it
-    never is while on the tile. Only visits where that command differs from
-    ``reference[visual]`` count: where a method commands the same on both classes, following
-    the feel cannot be told from following the look."""
-    out = []
-    for row in rows:
-        seq = decisions(row)
-        i = 0
-        while i < len(seq):
-            surface = seq[i][0]
-            if not is_paradox(surface):
-                i += 1
-                continue
-            j = i
-            while j < len(seq) and seq[j][0] == surface:
-                j += 1
-            visual, physical = surface.split("/")
-            want = reference.get(physical)
-            if want is None or reference.get(visual) == want:
-                i = j
-                continue
-            hits = [k - i for k in range(i, j) if seq[k][1] == want]
-            out.append(float(hits[0]) if hits else float("nan"))
-            i = j
-    return out
-
-
-def held_shares(rows: list[dict], reference: dict[str, Command], settle: int = 2) -> list[tuple[float, float]]:
-    """Per paradox-tile visit (the visits ``follow_latencies`` counts): the shares of its decisions
-    from the ``settle``-th on (contact has had time to tell) whose command is the feel's own
-    command ``reference[physical]`` and the look's ``reference[visual]``. The latency counts the
-    first hit only, so a method that flickers between the two commands reaches it by chance;
-    these say which one it holds. Visits of at most ``settle`` decisions are left out."""
-    out = []
+def paradox_visits(rows: list[dict], reference: dict[str, Command]):
+    """Each visit to a paradox tile (consecutive decisions on one look/feel surface) as (its
+    commands, the feel's command ``reference[physical]``, the look's ``reference[visual]``).
+    Only visits whose feel's command is known and differs from the look's: where a method
+    commands the same on both classes, following the feel cannot be told from following the look."""
     for row in rows:
         seq = decisions(row)
         i = 0
@@ -89,11 +58,28 @@ def held_shares(rows: list[dict], reference: dict[str, Command], settle: int = 2
                 j += 1
             visual, physical = seq[i][0].split("/")
             feel, look = reference.get(physical), reference.get(visual)
-            if visual != physical and feel is not None and feel != look and j - i > settle:
-                held = [c for _, c in seq[i + settle:j]]
-                out.append((float(np.mean([c == feel for c in held])), float(np.mean([c == look for c in held]))))
+            if visual != physical and feel is not None and feel != look:
+                yield [c for _, c in seq[i:j]], feel, look
             i = j
-    return out
+
+
+def follow_latencies(rows: list[dict], reference: dict[str, Command]) -> list[float]:
+    """Per paradox-tile visit (``paradox_visits``): decisions from the first one on the tile until
+    the command is ``reference[physical]`` (the method's own command on true tiles of that feel);
+    NaN if it never is while on the tile."""
+    return [float(commands.index(feel)) if feel in commands else float("nan")
+            for commands, feel, _ in paradox_visits(rows, reference)]
+
+
+def held_shares(rows: list[dict], reference: dict[str, Command], settle: int = 2) -> list[tuple[float, float]]:
+    """Per paradox-tile visit (``paradox_visits``): the shares of its decisions from the
+    ``settle``-th on (contact has had time to tell) whose command is the feel's own command and
+    the look's. The latency counts the first hit only, so a method that flickers between the two
+    commands reaches it by chance; these say which one it holds. Visits of at most ``settle``
+    decisions are left out."""
+    return [(float(np.mean([c == feel for c in commands[settle:]])),
+             float(np.mean([c == look for c in commands[settle:]])))
+            for commands, feel, look in paradox_visits(rows, reference) if len(commands) > settle]
 
 
 def natural_commands(table: dict[str, dict]) -> dict[str, Command]:
