@@ -22,7 +22,7 @@ import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a G
 
 import shlex
 
-from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_result
+from evaluation_bench import RESULTS, ROOT, evaluation_config, run, split_out, write_result
 
 from cart.errors import ConfigError
 from cart.eval.headline import headline
@@ -64,7 +64,7 @@ def main(argv: list[str]) -> dict:
         key, _, value = arg.partition("=")
         if key == "result":
             stem = value
-        elif "." in key or key in ("terrain", "robot", "difficulty"):
+        elif "." in key or key == "difficulty" or (ROOT / "conf" / key).is_dir():  # a key or a config group
             overrides.append(arg)
         else:
             variants.append((key, *variant_rule(key, value)))

@@ -11,7 +11,8 @@ look, differ in feel and in best command), ``switch_fraction`` / ``switch_fracti
 and ``switch_latency_s`` (weighted by paradox visits), ``feel_share`` / ``look_share`` (and
 ``_vision_only``: the shares of decisions from the third on a paradox tile at the feel's and at
 the look's command, weighted by visits), ``feel_following`` (per method and
-paradox surface), and ``methods`` (per method, the mean over the courses' results).
+paradox surface), ``methods`` (per method, the mean over the courses' results) and
+``selection_rule`` (CART's and vision_only's margin, hold and fall gate: ``eval.*`` overrides).
 
     python benchmarks/paradox.py ckpt=CART.pt study.vision_only_ckpt=VISION.pt [result=STEM] [courses=A,B,..]
         [study overrides ...]
@@ -72,6 +73,8 @@ def pooled(directions: dict) -> dict:
             "feel_following": {m: {s: v for d in directions.values() for s, v in d.get("feel_following", {})
                                    .get(m, {}).items()} for m in ("cart", "vision_only", "oracle")},
             "methods": methods,
+            # every direction runs with the same overrides, so with the same rule
+            "selection_rule": next((d["selection_rule"] for d in directions.values() if "selection_rule" in d), None),
             "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")}}
 
 

@@ -91,13 +91,14 @@ def last_json(result: subprocess.CompletedProcess) -> dict:
 
 @pytest.fixture(scope="session")
 def trained_checkpoint(tmp_path_factory) -> Path:
-    """A CART model trained (3 epochs on 12 labelled ANYmal snow/grass samples, small images):
-    the studies and the replay drive a model whose weights came from rollout costs, not an
-    initialisation."""
+    """A CART model trained (3 epochs on 12 labelled ANYmal snow/grass samples, small images) with
+    the fall and gain heads the closed-loop experiments train: the studies and the replay drive a
+    model whose weights came from rollout costs, not an initialisation, under the margin rule."""
     tmp = tmp_path_factory.mktemp("trained")
     result = subprocess.run([sys.executable, "train.py", "robot=anymal", "terrain=snow_grass", *SMALL[:3],
                              "data.num_samples=12", "data.shard_size=6", "data.max_decisions=6", "data.workers=1",
                              "data.batch_size=4", "trainer.max_epochs=3", "final_eval=false",
+                             "model.loss.fall_weight=1.0", "model.loss.gain_weight=1.0",
                              "callbacks.closed_loop=null", "logger=csv", f"data.root={tmp / 'data'}",
                              f"hydra.run.dir={tmp / 'run'}"], cwd=ROOT, capture_output=True, text=True, timeout=900)
     last_json(result)

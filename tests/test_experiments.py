@@ -74,8 +74,12 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     course = ["terrain.start_length=0.6", "terrain.tile_length_range=[1.0,1.0]", "terrain.num_tiles=3"]
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
-                          "study.compare_trials=1", f"study.results_json={tmp_path / 'paradox.json'}"))
+                          "study.compare_trials=1", f"study.results_json={tmp_path / 'paradox.json'}",
+                          "eval.hold=true", "eval.margin=10.0"))
     saved = json.loads((tmp_path / "paradox.json").read_text())
+    # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
+    # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
+    assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle"}
@@ -94,6 +98,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     profiles = rows(tmp_path / "out" / "profiles.csv")
     assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle"}
     assert {"seed", "decision", "surface", "alpha", "dh"} <= set(profiles[0])
+    assert {(float(r["alpha"]), float(r["dh"])) for r in profiles if r["method"] == "cart"} == {(1.0, 0.0)}
     assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass", "concrete"}
     assert (tmp_path / "out" / "command_profiles.png").stat().st_size > 0
     for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),
@@ -104,6 +109,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     decisions = rows(tmp_path / "out" / "decisions.csv")
     assert {"snow", "grass", "paradox"} <= {r["tile"] for r in decisions}
     assert {r["assign_vision"] for r in decisions} <= {"snow", "grass"}
+    assert {(float(r["alpha"]), float(r["dh"])) for r in decisions} == {(1.0, 0.0)}
     judged = [r for r in decisions if r["tile"] != "other"]
     for part in ("full", "vision"):  # agreement = nearest centroid is the true physical class
         assert out["agreement"][part] == pytest.approx(

@@ -183,6 +183,13 @@ MODEL_FREE = ("nominal", "conservative", "random", "oracle", "robust_oracle")
 MODEL_BASED = ("cart", "blind", "vision_only")
 
 
+def selection_rule(eval_cfg) -> dict:
+    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate), as make_policy takes it."""
+    margin, gate = eval_cfg.margin, eval_cfg.fall_gate
+    return {"margin": None if margin is None else float(margin), "hold": bool(eval_cfg.hold),
+            "fall_gate": None if gate is None else float(gate)}
+
+
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
                 margin: float | None = None, hold: bool = False, fall_gate: float | None = None) -> Policy:

@@ -25,7 +25,7 @@ from cart.eval.eval_config import (
     trial_seeds,
     validate_eval,
 )
-from cart.eval.policies import MODEL_BASED, make_policy
+from cart.eval.policies import MODEL_BASED, make_policy, selection_rule
 from cart.eval.trial_store import TRIALS_FILE, check_directory, fingerprint, load_done, model_digests
 from cart.parallel import spawn_imap
 from cart.sim.trial_recording import recording_path
@@ -39,10 +39,8 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None, out_dir: Path | None = N
     library = build_library(OmegaConf.to_object(scn.tss))
     if model is None and key.method in MODEL_BASED:
         model = load_checkpoint(checkpoint_for(cfg, key.method), scn)
-    margin = None if cfg.eval.margin is None else float(cfg.eval.margin)
-    gate = None if cfg.eval.fall_gate is None else float(cfg.eval.fall_gate)
     policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha), *state_noise(cfg),
-                         margin=margin, hold=bool(cfg.eval.hold), fall_gate=gate)
+                         **selection_rule(cfg.eval))
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon),

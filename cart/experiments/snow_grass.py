@@ -61,7 +61,7 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
-    from cart.eval.policies import CartPolicy
+    from cart.eval.policies import CartPolicy, selection_rule
     from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
@@ -71,7 +71,7 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
         run_cfg.terrain.surfaces = [SurfacePair(course, course)]
     library = build_library(OmegaConf.to_object(run_cfg.tss))
     seen: list = []
-    policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append)
+    policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append, **selection_rule(cfg.eval))
     row = run_trial(run_cfg, library, policy, course_seeds(seed, cfg.difficulty),
                     decisions, warmup=int(cfg.data.warmup_decisions),
                     record_to=recording_path(str(cfg.record), out, f"{course}-seed{seed}"))
@@ -86,7 +86,7 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
-    from cart.eval.policies import make_policy
+    from cart.eval.policies import make_policy, selection_rule
     from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
@@ -94,7 +94,7 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     library = build_library(OmegaConf.to_object(cfg.tss))
     ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
-    policy = make_policy(method, library, model)
+    policy = make_policy(method, library, model, **selection_rule(cfg.eval))  # eval.margin/hold/fall_gate: both models
     scores: list[np.ndarray] = []
     if method == "oracle":  # its scores are minus each candidate's labelled cost: kept for the expected-cost table
         policy = _KeepScores(policy, scores)
@@ -301,6 +301,8 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
 
 
 def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
+    from cart.eval.policies import selection_rule
+
     s, dt = cfg.study, float(cfg.tss.decision_dt)
     traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
@@ -399,6 +401,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "switch_s": {k: mean_finite(v) for k, v in latencies.items()},
               "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
               "paradox_visits": len(latencies["full"]), "agreement": agree,
+              "selection_rule": selection_rule(cfg.eval),  # cart's and vision_only's (null margin: each model's own)
               **{k: v for k, v in compared.items() if k != "command_tables"},
               "oracle_table": compared.get("command_tables", {}).get("oracle", {}),
               "cart_table": compared.get("command_tables", {}).get("cart", {}),
