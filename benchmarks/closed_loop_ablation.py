@@ -5,6 +5,8 @@ metrics each checkpoint recorded. Writes benchmarks/results/closed_loop_ablation
 
     python benchmarks/closed_loop_ablation.py NAME=CKPT[@MARGIN][@gate=P] ... [KEY=VALUE ...] [result=FILE_STEM]
 
+An argument whose key has a dot or names a config group (``robot=go2_mjcf``,
+``controller=onnx_policy``) overrides the evaluation's config; any other ``NAME=`` is a variant.
 ``result=`` names the JSON (default closed_loop_ablation; another stem adds a table beside it
 without rewriting the one it has). ``@MARGIN`` overrides the stored do-no-harm margin
 (``@0``: none); ``@gate=P`` lets the variant leave nominal only where it predicts nominal falls
@@ -57,10 +59,10 @@ def variant_rule(name: str, value: str) -> tuple[str, list[str]]:
     return ckpt, overrides
 
 
-def main(argv: list[str]) -> dict:
-    out, argv_rest = split_out(argv, RESULTS / "closed_loop_ablation_run")
+def split_arguments(argv: list[str]) -> tuple[list[tuple[str, str, list[str]]], list[str], str]:
+    """(variants as (name, checkpoint, eval overrides), config overrides, result stem) of the arguments."""
     variants, overrides, stem = [], [], "closed_loop_ablation"
-    for arg in argv_rest:
+    for arg in argv:
         key, _, value = arg.partition("=")
         if key == "result":
             stem = value
@@ -68,6 +70,12 @@ def main(argv: list[str]) -> dict:
             overrides.append(arg)
         else:
             variants.append((key, *variant_rule(key, value)))
+    return variants, overrides, stem
+
+
+def main(argv: list[str]) -> dict:
+    out, argv_rest = split_out(argv, RESULTS / "closed_loop_ablation_run")
+    variants, overrides, stem = split_arguments(argv_rest)
     if not variants:
         raise ConfigError("variants: give at least one NAME=CKPT[@MARGIN][@gate=P]")
     table = {}

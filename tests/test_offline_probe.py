@@ -130,6 +130,14 @@ def test_an_ablation_variant_names_its_margin_and_fall_gate():
         rule("v", "m.pt@fast")
 
 
+def test_an_ablation_takes_config_groups_and_keys_as_overrides_and_other_names_as_variants():
+    split = load_benchmark("closed_loop_ablation").split_arguments
+    variants, overrides, stem = split(["robot=go2_mjcf", "controller=onnx_policy", "eval.hold=true", "difficulty=0.3",
+                                       "hold2=run/model.pt@0.02", "result=go2_hold"])
+    assert overrides == ["robot=go2_mjcf", "controller=onnx_policy", "eval.hold=true", "difficulty=0.3"]
+    assert variants == [("hold2", "run/model.pt", ["eval.margin=0.02"])] and stem == "go2_hold"
+
+
 def test_benchmark_arguments_are_split_and_a_result_stem_is_checked_before_any_work():
     helpers = load_benchmark("evaluation_bench")
     assert helpers.split_arg(["a=1", "result=x", "b.c=2", "result=y"], "result", "d") == ("y", ["a=1", "b.c=2"])
