@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, SMALL, compose, last_json
+from conftest import ROOT, SMALL, compose, last_json, load_benchmark
 
 from cart.errors import ConfigError
 from cart.experiments.common import pearson
@@ -118,6 +118,39 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
                  and (i == 0 or decisions[i - 1]["tile"] != "paradox"))
     assert out["paradox_visits"] == visits >= 1
     assert (tmp_path / "out" / "assignment.png").stat().st_size > 0
+
+
+def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is(trained_checkpoint):
+    import numpy as np
+    from omegaconf import OmegaConf
+
+    from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.closed_loop import run_trial
+    from cart.eval.eval_config import course_seeds
+    from cart.eval.policies import CartPolicy
+    from cart.tss import build_library
+
+    bench = load_benchmark("labels_along_run")
+    cfg = compose("studies/snow_grass", *SMALL, f"ckpt={trained_checkpoint}", "terrain.start_length=0.6")
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    constants = [i for i, s in enumerate(library.sequences) if np.allclose(s, s[:1])]
+    model = load_checkpoint(cfg.ckpt, cfg)
+    plain = run_trial(cfg, library, CartPolicy(model, "cart"), course_seeds(7, cfg.difficulty), 4)
+    labelled = bench.LabelledCart(CartPolicy(model, "cart"), library, constants)
+    row = run_trial(cfg, library, labelled, course_seeds(7, cfg.difficulty), 4)
+    # the labeller branches from a copy of the state: the run is the one CART drives without it
+    assert row["alpha_profile"] == plain["alpha_profile"] and row["distance"] == plain["distance"]
+    assert len(labelled.rows) == 4
+    nominal = constants.index(model.nominal_index)
+    for r in labelled.rows:
+        assert r["label"][nominal] == 0.0 and len(r["predicted"]) == len(r["tracking"]) == len(constants)
+        assert min(r["tracking"]) >= 0.0 and "/" in r["surface"]
+    commands = [library.sequences[i, 0].tolist() for i in constants]
+    summary = bench.surface_summary(labelled.rows, commands)
+    assert sum(e["decisions"] for e in summary.values()) == 4
+    for e in summary.values():
+        assert sum(e["label_best"].values()) == pytest.approx(1.0) and 0.0 <= e["agreement"] <= 1.0
+        assert len(e["tracking"]) == len(constants)
 
 
 def test_unknown_study_missing_checkpoint_and_empty_sweep_are_clear_errors(tmp_path):

@@ -1,0 +1,116 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
+"""Along one closed-loop run of CART: what its labels would have said at every decision.
+
+At each decision, before CART's command is applied, the K-branch labeller rolls every candidate out
+from the true state (the oracle's view); the file keeps, per constant command, its labelled cost
+minus the nominal's beside CART's predicted advantage, and the tracking term of each. It tells a
+command CART holds because its model is wrong there (the labels prefer another) from one the labels
+themselves prefer (then the cost, e.g. its horizon, is what to change). Writes
+benchmarks/results/labels_along_run.json.
+
+    python benchmarks/labels_along_run.py ckpt=CART.pt [seed=N] [decisions=N] [result=STEM] [study overrides ...]
+
+The config is the paradox study's (``experiment=go2_paradox terrain=grass_ice``, ``eval.hold=true``,
+...); ``seed`` defaults to the study's first held-out comparison course (``study.seed_offset`` + 2000),
+``decisions`` to 70.
+"""
+
+from __future__ import annotations
+
+import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
+
+from collections import Counter
+
+import numpy as np
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
+
+from cart.data.cost import TERMS
+from cart.errors import ConfigError
+from cart.eval.checkpoints import load_checkpoint
+from cart.eval.closed_loop import run_trial
+from cart.eval.eval_config import course_seeds
+from cart.eval.policies import CartPolicy, Situation, selection_rule
+from cart.tss import SequenceLibrary, build_library
+
+TRACK = TERMS.index("track")  # the tracking column of the labels' cost terms
+
+
+class LabelledCart:
+    """CART, with every decision's labels (taken from the state it decides in) kept beside its prediction."""
+
+    def __init__(self, policy: CartPolicy, library: SequenceLibrary, constants: list[int]) -> None:
+        self.policy, self.library, self.constants = policy, library, constants
+        self.name, self.last_scores, self.last_context = policy.name, None, None
+        self.rows: list[dict] = []
+
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        labels = episode.brancher.label(self.library)
+        alpha, dh, k = self.policy.choose(episode, rng, blind)
+        model = self.policy.model
+        with torch.no_grad():
+            out = model.predict(torch.as_tensor(self.policy.last_context, device=model.device)[None])
+        nominal = model.nominal_index
+        obs = episode.observe()
+        self.rows.append({"surface": f"{obs['visual']}/{obs['physical']}", "alpha": alpha, "dh": dh,
+                          "label": [float(labels.costs[i] - labels.costs[nominal]) for i in self.constants],
+                          "predicted": ([float(out["advantage"][0, i]) for i in self.constants]
+                                        if "advantage" in out else None),
+                          "tracking": [float(labels.terms[i][TRACK]) for i in self.constants]})
+        return alpha, dh, k
+
+
+def surface_summary(rows: list[dict], commands: list[list[float]]) -> dict:
+    """Per surface: how often the labels' and the prediction's cheapest constant command is each one,
+    how often they agree, and each command's mean tracking term."""
+    out = {}
+    for surface in sorted({r["surface"] for r in rows}):
+        mine = [r for r in rows if r["surface"] == surface]
+        label_best = [int(np.argmin(r["label"])) for r in mine]
+        name = [f"{a:.2f},{dh:+.2f}" for a, dh in commands]
+        entry = {"decisions": len(mine),
+                 "label_best": {name[i]: n / len(mine) for i, n in sorted(Counter(label_best).items())},
+                 "tracking": dict(zip(name, np.mean([r["tracking"] for r in mine], axis=0).tolist(), strict=True))}
+        if mine[0]["predicted"] is not None:
+            predicted_best = [int(np.argmin(r["predicted"])) for r in mine]
+            entry["predicted_best"] = {name[i]: n / len(mine) for i, n in sorted(Counter(predicted_best).items())}
+            entry["agreement"] = float(np.mean([a == b for a, b in zip(label_best, predicted_best, strict=True)]))
+        out[surface] = entry
+    return out
+
+
+def main(argv: list[str]) -> dict:
+    stem, rest = split_arg(argv, "result", "labels_along_run")
+    seed_text, rest = split_arg(rest, "seed", "")
+    decisions_text, overrides = split_arg(rest, "decisions", "70")
+    check_stem("result=", stem)
+    try:
+        decisions = int(decisions_text)
+        seed = int(seed_text) if seed_text else None
+    except ValueError:
+        raise ConfigError(f"seed={seed_text!r} / decisions={decisions_text!r}: integers") from None
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("studies/snow_grass", overrides=overrides)
+    if not cfg.ckpt:
+        raise ConfigError("ckpt: give the CART model to drive (ckpt=PATH/model.pt)")
+    seed = int(cfg.study.seed_offset) + 2000 if seed is None else seed
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    constants = [i for i, s in enumerate(library.sequences) if np.allclose(s, s[:1])]
+    commands = [library.sequences[i, 0].tolist() for i in constants]
+    policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", **selection_rule(cfg.eval)),
+                          library, constants)
+    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
+                    warmup=int(cfg.data.warmup_decisions))
+    result = write_result(stem, {"command": " ".join(["python", "benchmarks/labels_along_run.py", *argv]),
+                                 "terrain": str(cfg.terrain.name), "seed": seed,
+                                 "selection_rule": selection_rule(cfg.eval), "success": bool(row["success"]),
+                                 "distance": float(row["distance"]), "commands": commands,
+                                 "surfaces": surface_summary(policy.rows, commands), "decisions": policy.rows})
+    return {k: result[k] for k in ("terrain", "seed", "success", "distance", "surfaces")}
+
+
+if __name__ == "__main__":
+    run(main)
