@@ -8,11 +8,13 @@ command CART holds because its model is wrong there (the labels prefer another) 
 themselves prefer (then the cost, e.g. its horizon, is what to change). Writes
 benchmarks/results/labels_along_run.json.
 
-    python benchmarks/labels_along_run.py ckpt=CART.pt [seed=N] [decisions=N] [result=STEM] [study overrides ...]
+    python benchmarks/labels_along_run.py ckpt=CART.pt [seed=N] [decisions=N] [label_seq_len=N] [result=STEM]
+        [study overrides ...]
 
 The config is the paradox study's (``experiment=go2_paradox terrain=grass_ice``, ``eval.hold=true``,
 ...); ``seed`` defaults to the study's first held-out comparison course (``study.seed_offset`` + 2000),
-``decisions`` to 70.
+``decisions`` to 70. ``label_seq_len=N`` labels the same commands held over N decisions instead of
+CART's own sequences (a longer look-ahead than the one CART was trained on; the run is CART's either way).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from __future__ import annotations
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 from collections import Counter
+from dataclasses import replace
 
 import numpy as np
 import torch
@@ -33,31 +36,36 @@ from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.eval.closed_loop import run_trial
 from cart.eval.eval_config import course_seeds
-from cart.eval.policies import CartPolicy, Situation, selection_rule
+from cart.eval.policies import CartPolicy, Situation, constant_candidate, selection_rule
 from cart.tss import SequenceLibrary, build_library
 
 TRACK = TERMS.index("track")  # the tracking column of the labels' cost terms
 
 
 class LabelledCart:
-    """CART, with every decision's labels (taken from the state it decides in) kept beside its prediction."""
+    """CART, with every decision's labels (taken from the state it decides in) kept beside its
+    prediction; ``labels`` is the library labelled (CART's own, or its commands over another horizon)."""
 
-    def __init__(self, policy: CartPolicy, library: SequenceLibrary, constants: list[int]) -> None:
-        self.policy, self.library, self.constants = policy, library, constants
+    def __init__(self, policy: CartPolicy, labels: SequenceLibrary) -> None:
+        self.policy, self.labels = policy, labels
         self.name, self.last_scores, self.last_context = policy.name, None, None
+        self.constants = [i for i, s in enumerate(labels.sequences) if np.allclose(s, s[:1])]
+        self.commands = [labels.sequences[i, 0].tolist() for i in self.constants]
+        # the same commands in CART's library, where its prediction is
+        self.predicted_as = [constant_candidate(policy.model.sequences, a, dh) for a, dh in self.commands]
         self.rows: list[dict] = []
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
-        labels = episode.brancher.label(self.library)
+        labels = episode.brancher.label(self.labels)
         alpha, dh, k = self.policy.choose(episode, rng, blind)
         model = self.policy.model
         with torch.no_grad():
             out = model.predict(torch.as_tensor(self.policy.last_context, device=model.device)[None])
-        nominal = model.nominal_index
+        nominal = self.labels.nominal_index
         obs = episode.observe()
         self.rows.append({"surface": f"{obs['visual']}/{obs['physical']}", "alpha": alpha, "dh": dh,
                           "label": [float(labels.costs[i] - labels.costs[nominal]) for i in self.constants],
-                          "predicted": ([float(out["advantage"][0, i]) for i in self.constants]
+                          "predicted": ([float(out["advantage"][0, i]) for i in self.predicted_as]
                                         if "advantage" in out else None),
                           "tracking": [float(labels.terms[i][TRACK]) for i in self.constants]})
         return alpha, dh, k
@@ -85,30 +93,35 @@ def surface_summary(rows: list[dict], commands: list[list[float]]) -> dict:
 def main(argv: list[str]) -> dict:
     stem, rest = split_arg(argv, "result", "labels_along_run")
     seed_text, rest = split_arg(rest, "seed", "")
+    horizon_text, rest = split_arg(rest, "label_seq_len", "")
     decisions_text, overrides = split_arg(rest, "decisions", "70")
     check_stem("result=", stem)
     try:
         decisions = int(decisions_text)
         seed = int(seed_text) if seed_text else None
+        horizon = int(horizon_text) if horizon_text else None
     except ValueError:
-        raise ConfigError(f"seed={seed_text!r} / decisions={decisions_text!r}: integers") from None
+        raise ConfigError(f"seed={seed_text!r} / decisions={decisions_text!r} / label_seq_len={horizon_text!r}: "
+                          "integers") from None
+    if horizon is not None and horizon < 1:
+        raise ConfigError(f"label_seq_len={horizon}: must be >= 1 (decisions of look-ahead per label)")
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("studies/snow_grass", overrides=overrides)
     if not cfg.ckpt:
         raise ConfigError("ckpt: give the CART model to drive (ckpt=PATH/model.pt)")
     seed = int(cfg.study.seed_offset) + 2000 if seed is None else seed
-    library = build_library(OmegaConf.to_object(cfg.tss))
-    constants = [i for i, s in enumerate(library.sequences) if np.allclose(s, s[:1])]
-    commands = [library.sequences[i, 0].tolist() for i in constants]
-    policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", **selection_rule(cfg.eval)),
-                          library, constants)
+    tss = OmegaConf.to_object(cfg.tss)
+    library = build_library(tss)
+    labels = library if horizon is None else build_library(replace(tss, seq_len=horizon))
+    policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", **selection_rule(cfg.eval)), labels)
     row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions))
     result = write_result(stem, {"command": " ".join(["python", "benchmarks/labels_along_run.py", *argv]),
                                  "terrain": str(cfg.terrain.name), "seed": seed,
                                  "selection_rule": selection_rule(cfg.eval), "success": bool(row["success"]),
-                                 "distance": float(row["distance"]), "commands": commands,
-                                 "surfaces": surface_summary(policy.rows, commands), "decisions": policy.rows})
+                                 "distance": float(row["distance"]), "label_seq_len": labels.seq_len,
+                                 "commands": policy.commands, "surfaces": surface_summary(policy.rows, policy.commands),
+                                 "decisions": policy.rows})
     return {k: result[k] for k in ("terrain", "seed", "success", "distance", "surfaces")}
 
 

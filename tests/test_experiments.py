@@ -121,7 +121,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
 
 
 def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is(trained_checkpoint):
-    import numpy as np
+    from dataclasses import replace
+
     from omegaconf import OmegaConf
 
     from cart.eval.checkpoints import load_checkpoint
@@ -132,25 +133,30 @@ def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is
 
     bench = load_benchmark("labels_along_run")
     cfg = compose("studies/snow_grass", *SMALL, f"ckpt={trained_checkpoint}", "terrain.start_length=0.6")
-    library = build_library(OmegaConf.to_object(cfg.tss))
-    constants = [i for i, s in enumerate(library.sequences) if np.allclose(s, s[:1])]
+    tss = OmegaConf.to_object(cfg.tss)
+    library = build_library(tss)
     model = load_checkpoint(cfg.ckpt, cfg)
     plain = run_trial(cfg, library, CartPolicy(model, "cart"), course_seeds(7, cfg.difficulty), 4)
-    labelled = bench.LabelledCart(CartPolicy(model, "cart"), library, constants)
+    labelled = bench.LabelledCart(CartPolicy(model, "cart"), library)
     row = run_trial(cfg, library, labelled, course_seeds(7, cfg.difficulty), 4)
     # the labeller branches from a copy of the state: the run is the one CART drives without it
     assert row["alpha_profile"] == plain["alpha_profile"] and row["distance"] == plain["distance"]
-    assert len(labelled.rows) == 4
-    nominal = constants.index(model.nominal_index)
+    assert len(labelled.rows) == 4 and labelled.predicted_as == labelled.constants  # its own library
+    nominal = labelled.constants.index(model.nominal_index)
     for r in labelled.rows:
-        assert r["label"][nominal] == 0.0 and len(r["predicted"]) == len(r["tracking"]) == len(constants)
+        assert r["label"][nominal] == 0.0 and len(r["predicted"]) == len(r["tracking"]) == len(labelled.commands)
         assert min(r["tracking"]) >= 0.0 and "/" in r["surface"]
-    commands = [library.sequences[i, 0].tolist() for i in constants]
-    summary = bench.surface_summary(labelled.rows, commands)
+    summary = bench.surface_summary(labelled.rows, labelled.commands)
     assert sum(e["decisions"] for e in summary.values()) == 4
     for e in summary.values():
         assert sum(e["label_best"].values()) == pytest.approx(1.0) and 0.0 <= e["agreement"] <= 1.0
-        assert len(e["tracking"]) == len(constants)
+        assert len(e["tracking"]) == len(labelled.commands)
+    # labels over a longer look-ahead: the same commands held for 3 decisions, beside the same prediction
+    longer = bench.LabelledCart(CartPolicy(model, "cart"), build_library(replace(tss, seq_len=3)))
+    assert run_trial(cfg, library, longer, course_seeds(7, cfg.difficulty), 2)["alpha_profile"] == \
+        plain["alpha_profile"][:2]
+    assert longer.commands == labelled.commands and longer.rows[0]["predicted"] == labelled.rows[0]["predicted"]
+    assert longer.rows[0]["label"] != labelled.rows[0]["label"]
 
 
 def test_unknown_study_missing_checkpoint_and_empty_sweep_are_clear_errors(tmp_path):
