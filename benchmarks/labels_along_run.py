@@ -25,7 +25,6 @@ from collections import Counter
 from dataclasses import replace
 
 import numpy as np
-import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -36,7 +35,8 @@ from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.eval.closed_loop import run_trial
 from cart.eval.eval_config import course_seeds
-from cart.eval.policies import CartPolicy, Situation, constant_candidate, selection_rule
+from cart.eval.policies import CartPolicy, Situation, selection_rule
+from cart.experiments.paradox import constant_commands
 from cart.tss import SequenceLibrary, build_library
 
 TRACK = TERMS.index("track")  # the tracking column of the labels' cost terms
@@ -49,26 +49,28 @@ class LabelledCart:
     def __init__(self, policy: CartPolicy, labels: SequenceLibrary) -> None:
         self.policy, self.labels = policy, labels
         self.name, self.last_scores, self.last_context = policy.name, None, None
-        self.constants = [i for i, s in enumerate(labels.sequences) if np.allclose(s, s[:1])]
-        self.commands = [labels.sequences[i, 0].tolist() for i in self.constants]
+        held = constant_commands(labels.sequences)
+        self.commands, self.constants = [list(c) for c in held], list(held.values())
         # the same commands in CART's library, where its prediction is
-        self.predicted_as = [constant_candidate(policy.model.sequences, a, dh) for a, dh in self.commands]
+        own = constant_commands(policy.model.sequences.cpu().numpy())
+        self.predicted_as = [own[c] for c in held]
         self.rows: list[dict] = []
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         labels = episode.brancher.label(self.labels)
         alpha, dh, k = self.policy.choose(episode, rng, blind)
-        model = self.policy.model
-        with torch.no_grad():
-            out = model.predict(torch.as_tensor(self.policy.last_context, device=model.device)[None])
-        nominal = self.labels.nominal_index
-        obs = episode.observe()
-        self.rows.append({"surface": f"{obs['visual']}/{obs['physical']}", "alpha": alpha, "dh": dh,
+        out, nominal = self.policy.last_outputs, self.labels.nominal_index
+        self.rows.append({"alpha": alpha, "dh": dh,
                           "label": [float(labels.costs[i] - labels.costs[nominal]) for i in self.constants],
                           "predicted": ([float(out["advantage"][0, i]) for i in self.predicted_as]
                                         if "advantage" in out else None),
                           "tracking": [float(labels.terms[i][TRACK]) for i in self.constants]})
         return alpha, dh, k
+
+
+def with_surfaces(rows: list[dict], trial: dict) -> list[dict]:
+    """``rows`` with the "look/feel" under the base at each decision (the trial's ``surface_profile``)."""
+    return [{"surface": s, **r} for r, s in zip(rows, trial["surface_profile"], strict=True)]
 
 
 def surface_summary(rows: list[dict], commands: list[list[float]]) -> dict:
@@ -116,12 +118,13 @@ def main(argv: list[str]) -> dict:
     policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", **selection_rule(cfg.eval)), labels)
     row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions))
+    rows = with_surfaces(policy.rows, row)
     result = write_result(stem, {"command": " ".join(["python", "benchmarks/labels_along_run.py", *argv]),
                                  "terrain": str(cfg.terrain.name), "seed": seed,
                                  "selection_rule": selection_rule(cfg.eval), "success": bool(row["success"]),
                                  "distance": float(row["distance"]), "label_seq_len": labels.seq_len,
-                                 "commands": policy.commands, "surfaces": surface_summary(policy.rows, policy.commands),
-                                 "decisions": policy.rows})
+                                 "commands": policy.commands, "surfaces": surface_summary(rows, policy.commands),
+                                 "decisions": rows})
     return {k: result[k] for k in ("terrain", "seed", "success", "distance", "surfaces")}
 
 

@@ -143,10 +143,11 @@ def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is
     assert row["alpha_profile"] == plain["alpha_profile"] and row["distance"] == plain["distance"]
     assert len(labelled.rows) == 4 and labelled.predicted_as == labelled.constants  # its own library
     nominal = labelled.constants.index(model.nominal_index)
-    for r in labelled.rows:
+    rows = bench.with_surfaces(labelled.rows, row)
+    for r in rows:
         assert r["label"][nominal] == 0.0 and len(r["predicted"]) == len(r["tracking"]) == len(labelled.commands)
         assert min(r["tracking"]) >= 0.0 and "/" in r["surface"]
-    summary = bench.surface_summary(labelled.rows, labelled.commands)
+    summary = bench.surface_summary(rows, labelled.commands)
     assert sum(e["decisions"] for e in summary.values()) == 4
     for e in summary.values():
         assert sum(e["label_best"].values()) == pytest.approx(1.0) and 0.0 <= e["agreement"] <= 1.0

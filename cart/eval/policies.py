@@ -137,6 +137,7 @@ class CartPolicy:
         self.hold, self.fall_gate = hold, fall_gate
         self.last_scores: np.ndarray | None = None
         self.last_context: np.ndarray | None = None
+        self.last_outputs: dict[str, torch.Tensor] | None = None  # the model's per-candidate outputs it decided from
         self._episode: Situation | None = None
         self._current = model.nominal_index  # the constant candidate of the command applied now
 
@@ -154,6 +155,7 @@ class CartPolicy:
             context = self.model.context(batch, mask_exteroception=blind)
             chosen, outputs = self.model.choose(context, self.margin, self._kept(episode), self.fall_gate)
             k = int(chosen[0])
+            self.last_outputs = outputs
             self.last_scores = outputs["score"][0].cpu().numpy()
             self.last_context = context[0].cpu().numpy()
             if self.on_decision is not None:
