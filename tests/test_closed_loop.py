@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from cart.data.collect import episode_seeds
 from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
-from cart.eval.policies import make_policy
+from cart.eval.policies import look_commands, make_policy
 from cart.eval.statistics import closed_loop_targets
 from cart.modules.build import build_model
 from cart.modules.model_io import RECORDED, save_model
@@ -61,6 +61,13 @@ def test_unknown_method_and_missing_model_are_clear_errors():
         make_policy("teleport", library)
     with pytest.raises(ConfigError, match="ckpt"):
         make_policy("cart", library)
+    with pytest.raises(ConfigError, match="eval.look_commands"):
+        make_policy("look_only", library)
+    with pytest.raises(ConfigError, match=r"eval.look_commands.grass: \[0.8\] is not \[alpha, dh\]"):
+        look_commands(OmegaConf.create({"look_commands": {"grass": [0.8]}}))
+    with pytest.raises(ConfigError, match="eval.look_commands: required by look_only"):
+        look_commands(OmegaConf.create({"look_commands": None}), ["nominal", "look_only"])
+    assert look_commands(OmegaConf.create({"look_commands": {"ice": [0.6, 0]}})) == {"ice": (0.6, 0.0)}
 
 
 def _evaluate(tmp_path, *overrides: str):

@@ -75,19 +75,22 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
                           "study.compare_trials=1", f"study.results_json={tmp_path / 'paradox.json'}",
-                          "eval.hold=true", "eval.margin=10.0"))
+                          "eval.hold=true", "eval.margin=10.0", "study.methods=[nominal,cart,oracle,look_only]",
+                          "eval.look_commands={snow:[0.6,0.0],grass:[1.2,0.0]}"))
     saved = json.loads((tmp_path / "paradox.json").read_text())
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
     assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
-    assert set(saved["methods"]) == {"nominal", "cart", "oracle"}
+    assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}
+    assert saved["look_commands"] == {"snow": [0.6, 0.0], "grass": [1.2, 0.0]}
     for metrics in saved["methods"].values():
         assert {"time", "slip", "slip_per_m", "fell", "angular_rate_var"} <= set(metrics)
     assert saved["paired"]["cart_vs_nominal"]["courses"] == 1  # the same held-out course, paired by seed
+    assert saved["paired"]["cart_vs_look_only"]["courses"] == 1
     trials = (tmp_path / "out" / "trials.csv").read_text().splitlines()
-    assert trials[0].startswith("method,seed,") and len(trials) == 1 + 3  # one row per method's trial
+    assert trials[0].startswith("method,seed,") and len(trials) == 1 + 4  # one row per method's trial
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
     assert set(saved["oracle_best_commands"]) == set(saved["oracle_commands"])  # expected-cost bests, same surfaces
     assert all(len(v["costs"]) == 12 for v in saved["oracle_expected_cost_table"].values())  # every constant command
@@ -96,13 +99,19 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     assert saved["switch_fraction"] is None or 0.0 <= saved["switch_fraction"] <= 1.0
     assert saved["held_visits"] >= 0 and (saved["feel_share"] is None or 0.0 <= saved["feel_share"] <= 1.0)
     profiles = rows(tmp_path / "out" / "profiles.csv")
-    assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle"}
+    assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle", "look_only"}
     assert {"seed", "decision", "surface", "alpha", "dh"} <= set(profiles[0])
+    # look_only commands its table's entry for the look under the base, whatever the feel; nominal elsewhere
+    table = {"snow": 0.6, "grass": 1.2}
+    looked = [(r["surface"].split("/")[0], float(r["alpha"])) for r in profiles if r["method"] == "look_only"]
+    assert all(alpha == table.get(look, 1.0) for look, alpha in looked)
+    assert {look for look, _ in looked} & set(table)  # the course reached a listed look
     assert {(float(r["alpha"]), float(r["dh"])) for r in profiles if r["method"] == "cart"} == {(1.0, 0.0)}
     assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass", "concrete"}
     assert (tmp_path / "out" / "command_profiles.png").stat().st_size > 0
     for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),
-                     (["study.methods=[teleport]"], "study.methods")):
+                     (["study.methods=[teleport]"], "study.methods"),
+                     (["study.methods=[cart,look_only]"], "eval.look_commands")):
         refused = study("snow_grass", tmp_path / "bad", f"ckpt={trained_checkpoint}", *bad)
         assert refused.returncode != 0 and key in refused.stderr and "Traceback" not in refused.stderr
         assert len(refused.stderr.strip().splitlines()) == 1

@@ -11,6 +11,7 @@ helpers in :mod:`cart.config.validate`, which raise :class:`cart.errors.ConfigEr
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from omegaconf import MISSING
 
@@ -358,3 +359,8 @@ class EvalConfig:
     # CART leaves that command only where the model predicts it falls with a probability above
     # this (deviate for a foreseen fall, not for small cost gains); null: no gate
     fall_gate: float | None = None
+    # look_only's command per look of the ground under the base ({look: [alpha, dh]}; a look not
+    # listed gets the nominal), e.g. each natural surface's best command measured on validation courses.
+    # Any, not a typed dict: OmegaConf cannot merge a command-line mapping into a typed dict that is
+    # null or struct; cart.eval.policies.look_commands checks its shape
+    look_commands: Any = None

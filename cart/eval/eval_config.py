@@ -12,7 +12,7 @@ from cart.config.groups import load_option
 from cart.data.collect import EpisodeSeeds
 from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
-from cart.eval.policies import MODEL_BASED, MODEL_FREE
+from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands
 from cart.logs import check_record
 from cart.sim.setup import check_controller_accepts
 from cart.sim.state_noise import StateNoise
@@ -106,6 +106,7 @@ def validate_eval(cfg: DictConfig) -> None:
         raise ConfigError(f"eval.margin={cfg.eval.margin}: must be >= 0 (J units) or null (the checkpoint's)")
     if cfg.eval.fall_gate is not None and not 0.0 <= cfg.eval.fall_gate < 1.0:
         raise ConfigError(f"eval.fall_gate={cfg.eval.fall_gate}: must be a probability in [0, 1) or null (no gate)")
+    look_commands(cfg.eval, cfg.eval.methods)
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")
     for d in cfg.eval.difficulties or []:

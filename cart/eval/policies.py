@@ -1,7 +1,9 @@
 """High-level policies with one interface: at each 0.4 s decision, pick (alpha, dh).
 
 ``nominal`` (alpha 1, dh 0: the low-level controller alone, the paper's "Baseline"),
-``conservative`` (a fixed slower command), ``random`` (a random library sequence),
+``conservative`` (a fixed slower command), ``look_only`` (a fixed command per look of the ground
+under the base, ``eval.look_commands``: an idealised vision-only selector that classifies the
+look perfectly and never sees the feel), ``random`` (a random library sequence),
 ``oracle`` (labels every candidate from the true simulator state and takes the cheapest:
 the best any selector over this library can do, simulation only), ``robust_oracle`` (the
 same from a few sensor-noise copies of the state, cheapest on average) and ``cart`` (a trained
@@ -11,7 +13,7 @@ Each returns the library index it chose, or -1 for a command outside the library
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import NamedTuple, Protocol
 
 import numpy as np
@@ -58,6 +60,22 @@ class FixedCommand:
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         return self.alpha, self.dh, -1
+
+
+class LookCommand:
+    """A command per look (the visual class of the tile under the base, read from the simulator,
+    so a perfect look classifier); looks not in ``commands`` get the nominal (1.0, 0.0). Nothing
+    it reads depends on the feel, unlike a learned vision-only model whose camera rides the trunk."""
+
+    name = "look_only"
+    last_scores = last_context = None
+
+    def __init__(self, commands: dict[str, tuple[float, float]]) -> None:
+        self.commands = commands
+
+    def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        alpha, dh = self.commands.get(str(episode.observe()["visual"]), (1.0, 0.0))
+        return float(alpha), float(dh), -1
 
 
 class RandomSequence:
@@ -181,7 +199,7 @@ def constant_candidate(sequences: torch.Tensor, alpha: float, dh: float) -> int:
     return int(hits[0])
 
 
-MODEL_FREE = ("nominal", "conservative", "random", "oracle", "robust_oracle")
+MODEL_FREE = ("nominal", "conservative", "look_only", "random", "oracle", "robust_oracle")
 MODEL_BASED = ("cart", "blind", "vision_only")
 
 
@@ -192,13 +210,40 @@ def selection_rule(eval_cfg) -> dict:
             "fall_gate": None if gate is None else float(gate)}
 
 
+LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
+                       "'eval.look_commands={grass:[0.8,0.0],ice:[0.6,0.0]}'")
+
+
+def look_commands(eval_cfg, methods=()) -> dict[str, tuple[float, float]] | None:
+    """``eval.look_commands`` ({look: [alpha, dh]}) as look_only takes it; None where unset
+    (a clear error if look_only is among ``methods``)."""
+    table = eval_cfg.get("look_commands")
+    if not table:
+        if "look_only" in methods:
+            raise ConfigError(LOOK_TABLE_REQUIRED)
+        return None
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"eval.look_commands: {table!r} is not a mapping {{look: [alpha, dh]}}")
+    out = {}
+    for look, command in table.items():
+        if not isinstance(command, Sequence) or isinstance(command, str) or len(command) != 2:
+            raise ConfigError(f"eval.look_commands.{look}: {list(command)} is not [alpha, dh]")
+        out[str(look)] = (float(command[0]), float(command[1]))
+    return out
+
+
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
-                margin: float | None = None, hold: bool = False, fall_gate: float | None = None) -> Policy:
+                margin: float | None = None, hold: bool = False, fall_gate: float | None = None,
+                look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
         return FixedCommand("conservative", conservative_alpha, 0.0)
+    if name == "look_only":
+        if not look_table:
+            raise ConfigError(LOOK_TABLE_REQUIRED)
+        return LookCommand(look_table)
     if name == "random":
         return RandomSequence(library)
     if name == "oracle":

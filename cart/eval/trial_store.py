@@ -17,13 +17,13 @@ from omegaconf import DictConfig, OmegaConf
 from cart.data.generation import cost_spec
 from cart.errors import ConfigError
 from cart.eval.eval_config import TrialKey, checkpoint_for, state_noise
-from cart.eval.policies import MODEL_BASED, MODEL_FREE
+from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands
 
 TRIALS_FILE = "trials.jsonl"
 FINGERPRINT_FILE = "evaluation.json"
 # eval keys that choose which trials run or how they are summarised, not what a trial does
 _SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin",
-                   "noise", "hold", "fall_gate")
+                   "noise", "hold", "fall_gate", "look_commands")
 
 
 _TRIAL_DATA_KEYS = ("warmup_decisions",)  # the data keys a closed-loop trial reads (cart.eval.runner)
@@ -67,6 +67,8 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
         noise, copies = state_noise(cfg)
         out["robust_oracle"] = f"noise:{noise.joint_vel:g},{noise.base_rate:g},{noise.base_vel:g}," \
                                f"{noise.height:g}x{copies}"
+    if "look_only" in cfg.eval.methods:  # and look_only's on its table
+        out["look_only"] = "looks:" + ",".join(f"{k}={a:g}/{d:+g}" for k, (a, d) in sorted(look_commands(cfg.eval).items()))
     return out
 
 

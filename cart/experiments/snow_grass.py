@@ -86,7 +86,7 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
-    from cart.eval.policies import make_policy, selection_rule
+    from cart.eval.policies import look_commands, make_policy, selection_rule
     from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
@@ -94,7 +94,8 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     library = build_library(OmegaConf.to_object(cfg.tss))
     ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
-    policy = make_policy(method, library, model, **selection_rule(cfg.eval))  # eval.margin/hold/fall_gate: both models
+    policy = make_policy(method, library, model, **selection_rule(cfg.eval),  # eval.margin/hold/fall_gate: both models
+                         look_table=look_commands(cfg.eval))
     scores: list[np.ndarray] = []
     if method == "oracle":  # its scores are minus each candidate's labelled cost: kept for the expected-cost table
         policy = _KeepScores(policy, scores)
@@ -199,7 +200,7 @@ def _plot_profiles(path: Path, rows: dict[str, dict], dt: float, surface_colour:
 
 def validate(cfg: DictConfig, out: Path) -> None:
     from cart.eval.checkpoints import load_checkpoint
-    from cart.eval.policies import MODEL_BASED, MODEL_FREE
+    from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands
 
     s = cfg.study
     if not cfg.ckpt:
@@ -216,6 +217,7 @@ def validate(cfg: DictConfig, out: Path) -> None:
     for method in s.methods:
         if method not in allowed:
             raise ConfigError(f"study.methods: unknown method {method!r}; allowed: {', '.join(allowed)}")
+    look_commands(cfg.eval, s.methods)
     if "vision_only" in s.methods:
         if not s.vision_only_ckpt:
             raise ConfigError("study.vision_only_ckpt: required with vision_only in study.methods (a model.pt from "
@@ -280,7 +282,7 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
                                                                        np.random.default_rng(0))
     rng = np.random.default_rng(0)
     out["paired"] = {f"cart_vs_{b}": paradox.paired_against(by_method, "cart", b, rng)
-                     for b in ("vision_only", "nominal") if "cart" in by_method and b in by_method}
+                     for b in ("vision_only", "look_only", "nominal") if "cart" in by_method and b in by_method}
     for method, key in (("cart", ""), ("vision_only", "_vision_only")):
         if method not in by_method:
             continue
@@ -301,7 +303,7 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
 
 
 def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
-    from cart.eval.policies import selection_rule
+    from cart.eval.policies import look_commands, selection_rule
 
     s, dt = cfg.study, float(cfg.tss.decision_dt)
     traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
@@ -402,6 +404,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
               "paradox_visits": len(latencies["full"]), "agreement": agree,
               "selection_rule": selection_rule(cfg.eval),  # cart's and vision_only's (null margin: each model's own)
+              "look_commands": look_commands(cfg.eval),  # look_only's table (null: not set)
               **{k: v for k, v in compared.items() if k != "command_tables"},
               "oracle_table": compared.get("command_tables", {}).get("oracle", {}),
               "cart_table": compared.get("command_tables", {}).get("cart", {}),
