@@ -68,7 +68,8 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
         out["robust_oracle"] = f"noise:{noise.joint_vel:g},{noise.base_rate:g},{noise.base_vel:g}," \
                                f"{noise.height:g}x{copies}"
     if "look_only" in cfg.eval.methods:  # and look_only's on its table
-        out["look_only"] = "looks:" + ",".join(f"{k}={a:g}/{d:+g}" for k, (a, d) in sorted(look_commands(cfg.eval).items()))
+        table = sorted(look_commands(cfg.eval, cfg.eval.methods).items())
+        out["look_only"] = "looks:" + ",".join(f"{look}={a:g}/{d:+g}" for look, (a, d) in table)
     return out
 
 
