@@ -20,6 +20,9 @@ paradox surface), ``methods`` (per method, the mean over the courses' results) a
 ``result=STEM`` writes benchmarks/results/STEM.json instead (another robot's or model's study beside
 the first, e.g. ``result=paradox_go2`` over the learned Go2 policy); ``courses`` picks the paradox
 courses (default snow_grass,grass_ice,grass_rubble; also ice_grass, ice's look over grass).
+``look_table=STEM`` sets look_only's ``eval.look_commands`` from an earlier result file: each
+natural surface's (look = feel) best command in expected cost there (``oracle_best_commands``), e.g.
+a run of the oracle on validation courses.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
+from evaluation_bench import RESULTS, ROOT, check_stem, run, split_arg, write_result
 
 from cart.errors import ConfigError
 
@@ -78,10 +81,27 @@ def pooled(directions: dict) -> dict:
             "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")}}
 
 
+def look_table(stem: str) -> str:
+    """The ``eval.look_commands`` override from result file ``stem``: each natural surface's best command."""
+    path = RESULTS / f"{check_stem('look_table=', stem)}.json"
+    if not path.is_file():
+        raise ConfigError(f"look_table={stem}: no file {path}")
+    best = json.loads(path.read_text()).get("oracle_best_commands") or {}
+    natural = {look: command for surface, command in sorted(best.items())
+               for look, feel in [surface.split("/")] if look == feel}
+    if not natural:
+        raise ConfigError(f"look_table={stem}: {path.name} has no oracle_best_commands on a natural surface "
+                          "(run the study with the oracle among study.methods)")
+    return "eval.look_commands={" + ",".join(f"{look}:[{a},{dh}]" for look, (a, dh) in natural.items()) + "}"
+
+
 def main(argv: list[str]) -> dict:
     stem, rest = split_arg(argv, "result", "paradox")
-    courses, overrides = split_arg(rest, "courses", ",".join(COURSES))
+    courses, rest = split_arg(rest, "courses", ",".join(COURSES))
+    table, overrides = split_arg(rest, "look_table", "")
     check_stem("result=", stem)
+    if table:
+        overrides = [*overrides, look_table(table)]
     unknown = [c for c in courses.split(",") if c not in DIRECTIONS]
     if unknown:
         raise ConfigError(f"courses: {unknown[0]!r} is not a paradox course; allowed: {', '.join(DIRECTIONS)}")

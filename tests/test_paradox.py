@@ -3,6 +3,7 @@ pure analysis of commands per look/feel surface (cart.experiments.paradox)."""
 
 from __future__ import annotations
 
+import json
 import math
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from omegaconf import OmegaConf, open_dict
 
 from cart.config.schema import PhysicalClass
 from cart.data.generation import dataset_spec, spec_hash
+from cart.errors import ConfigError
 from cart.experiments import paradox
 from cart.sim.terrain.course import build_course
 from cart.tss import build_library
@@ -244,6 +246,20 @@ def test_paradox_benchmark_pools_the_courses():
     assert pooled["feel_share"] == pytest.approx((0.2 * 1 + 0.9 * 3) / 4) and pooled["look_share"] is None
     assert len(pooled["best_command_contrasts"]) == 2 and pooled["feel_following"]["cart"] == {"x/y": 0.9}
     assert pooled["methods"]["cart"] == {"time": 20.0, "fell": 0.5}
+
+
+def test_paradox_benchmark_reads_look_onlys_table_from_a_result_file(tmp_path, monkeypatch):
+    bench = load_benchmark("paradox")
+    monkeypatch.setattr(bench, "RESULTS", tmp_path)
+    best = {"grass/grass": [0.8, 0.0], "ice/ice": [0.6, 0.0], "grass/ice": [0.6, 0.0], "concrete/concrete": [1.0, 0.04]}
+    (tmp_path / "validation.json").write_text(json.dumps({"oracle_best_commands": best}))
+    # natural surfaces only (a paradox surface's best is what look_only must not know)
+    assert bench.look_table("validation") == "eval.look_commands={concrete:[1.0,0.04],grass:[0.8,0.0],ice:[0.6,0.0]}"
+    (tmp_path / "no_oracle.json").write_text(json.dumps({"oracle_best_commands": {"grass/ice": [0.6, 0.0]}}))
+    for stem, message in (("missing", "no file"), ("no_oracle", "no oracle_best_commands on a natural surface"),
+                          ("a/b", "a file stem")):
+        with pytest.raises(ConfigError, match=message):
+            bench.look_table(stem)
 
 
 def test_paradox_benchmark_refuses_a_result_path_or_an_unknown_course_in_one_line():
