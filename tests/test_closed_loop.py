@@ -122,6 +122,15 @@ def test_scenarios_resume_and_refuse_a_foreign_directory(tmp_path):
     assert json.loads((out / ".hydra" / "software.json").read_text())["mujoco"]  # what it was measured with
 
 
+def test_look_only_commands_its_table_for_the_look_under_the_base(tmp_path):
+    result = _evaluate(tmp_path, "eval.methods=[look_only]", "eval.trials=1", "eval.max_decisions=3",
+                       "eval.look_commands={concrete:[0.6,0.04],grass:[1.2,0.0]}")
+    assert result.returncode == 0, result.stderr[-3000:]
+    row = json.loads((tmp_path / "eval" / "trials.jsonl").read_text().splitlines()[0])["row"]
+    assert row["surface_profile"] == ["concrete/concrete"] * 3  # the start tile
+    assert row["alpha_profile"] == [0.6] * 3 and row["dh_profile"] == pytest.approx([0.04] * 3)
+
+
 def test_a_new_checkpoint_reuses_the_baselines_trials(tmp_path):
     cfg, library, _ = _setup()
     subset = OmegaConf.masked_copy(cfg, RECORDED)
@@ -178,6 +187,8 @@ def test_closed_loop_targets_on_a_hand_example():
     (["eval.trials=0"], "eval.trials"),
     (["eval.methods=[cart]"], "ckpt"),
     (["eval.methods=[cart]", "ckpt=/nonexistent/model.pt"], "ckpt"),
+    (["eval.methods=[look_only]"], "eval.look_commands: required by look_only"),
+    (["eval.methods=[look_only]", "eval.look_commands={grass:0.8}"], "eval.look_commands.grass: 0.8 is not"),
 ])
 def test_evaluate_bad_input_is_one_clear_error(tmp_path, overrides, needle):
     result = _evaluate(tmp_path, *overrides)

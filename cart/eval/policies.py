@@ -227,7 +227,7 @@ def look_commands(eval_cfg, methods=()) -> dict[str, tuple[float, float]] | None
     out = {}
     for look, command in table.items():
         if not isinstance(command, Sequence) or isinstance(command, str) or len(command) != 2:
-            raise ConfigError(f"eval.look_commands.{look}: {list(command)} is not [alpha, dh]")
+            raise ConfigError(f"eval.look_commands.{look}: {command} is not [alpha, dh]")
         out[str(look)] = (float(command[0]), float(command[1]))
     return out
 
