@@ -13,6 +13,7 @@ visual:
   mulch: {rgb: [0.45, 0.26, 0.14], speck_rgb: [0.62, 0.40, 0.22], speck_density: 0.45}
   ice: {rgb: [0.72, 0.84, 0.92], speck_rgb: [0.86, 0.93, 0.98], speck_density: 0.2, reflectance: 0.3}
   rubble: {rgb: [0.47, 0.42, 0.36], speck_rgb: [0.25, 0.22, 0.19], speck_density: 0.6}
+  powder: {rgb: [0.97, 0.97, 1.00], speck_rgb: [0.88, 0.90, 0.97], speck_density: 0.1}
 physical:
   # friction: sliding coefficient. solref [timeconst, dampratio]: a larger timeconst is a
   # softer, deeper-sinking contact. Above ~0.012 s a 50 kg robot's sphere feet sink far
@@ -30,3 +31,7 @@ physical:
   # rubble and hidden under another look (grass over rubble). There a slower command is best in
   # expected cost, where on flat grass the nominal speed is (README, the paradox section).
   rubble: {friction: 0.6, solref: [0.008, 1.0], relief: 0.10}
+  # Deep powder snow: softer than snow, for the light Go2 (15 kg; ANYmal wedges above ~0.012 s).
+  # Over the learned Go2 policy faster commands sink and trip on it, slower ones cross (README,
+  # "Deep powder over the Go2 policy"): the surface on which slowing for the feel pays.
+  powder: {friction: 0.4, solref: [0.017, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}
