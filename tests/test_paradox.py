@@ -32,7 +32,7 @@ def _surfaces(course) -> list[tuple[str, str]]:
     return [(t.visual, t.physical) for t in course.tiles[1:-1]]
 
 
-@pytest.mark.parametrize("terrain", ["snow_grass", "ice_grass", "grass_ice"])
+@pytest.mark.parametrize("terrain", ["snow_grass", "ice_grass", "grass_ice", "grass_powder"])
 def test_paradox_courses_vary_with_the_seed_and_hold_every_surface_equally(terrain):
     a, b = _course(f"terrain={terrain}", seed=0), _course(f"terrain={terrain}", seed=1)
     for course in (a, b):
@@ -60,8 +60,9 @@ def test_paradox_rate_disguises_tiles_and_enters_the_dataset_hash():
     assert spec("terrain=stairs")["terrain"]["stairs_tile"] == 2  # the new stairs tile: new hashes
 
 
-def test_grass_looking_ice_renders_grass_and_has_ice_friction(sim_factory):
-    sim = sim_factory("terrain=grass_ice")
+@pytest.mark.parametrize(("terrain", "feel"), [("grass_ice", "ice"), ("grass_powder", "powder")])
+def test_grass_looking_ice_or_powder_renders_grass_and_has_its_feels_contact(sim_factory, terrain, feel):
+    sim = sim_factory(f"terrain={terrain}")
     m, course, cfg = sim.model, sim.world.course, sim.cfg.surfaces
     for i, tile in enumerate(course.tiles):
         geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"tile{i}")
@@ -69,7 +70,7 @@ def test_grass_looking_ice_renders_grass_and_has_ice_friction(sim_factory):
         np.testing.assert_allclose(m.geom_solref[geom], cfg.physical[tile.physical].solref)  # softness
         np.testing.assert_allclose(m.geom_solimp[geom], cfg.physical[tile.physical].solimp)
         assert int(m.geom_matid[geom]) == mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_MATERIAL, f"visual_{tile.visual}")
-    assert ("grass", "ice") in _surfaces(course)
+    assert ("grass", feel) in _surfaces(course)
 
 
 def _row(surfaces: list[str], commands: list[tuple[float, float]], **metrics) -> dict:
