@@ -89,8 +89,11 @@ def look_table(stem: str) -> str:
     if not path.is_file():
         raise ConfigError(f"look_table={stem}: no file {path}")
     best = json.loads(path.read_text()).get("oracle_best_commands") or {}
-    natural = {look: command for surface, command in sorted(best.items())
-               for look, feel in [surface.split("/")] if look == feel}
+    natural = {}
+    for surface, command in sorted(best.items()):
+        look, feel = surface.split("/")
+        if look == feel:  # a paradox surface's best is what look_only must not know
+            natural[look] = command
     if not natural:
         raise ConfigError(f"look_table={stem}: {path.name} has no oracle_best_commands on a natural surface "
                           "(run the study with the oracle among study.methods)")

@@ -107,6 +107,10 @@ class Episode:
         if self.on_tick is not None:
             self.on_tick()
 
+    def surface(self) -> tuple[str, str]:
+        """(visual, physical) class of the ground under the base now (no render)."""
+        return self.task.surfaces(self.physics)
+
     def observe(self) -> dict:
         """The decision's observation, rendered once per state (a policy and a recorder share it)."""
         if self._observed is None or self._observed[0] != self.data.time:

@@ -55,12 +55,10 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
     lay = ep.task.layout
     costs, alphas, dhs, blinds, surfaces = [], [], [], [], []
-    course, base = ep.world.course, lay.free_qpos
     for i in range(max_decisions):
         if ep.done:
             break
-        # the ground under the base as the decision is made: "look/feel" (paradox studies)
-        surfaces.append("/".join(course.surface_at(float(ep.data.qpos[base]), float(ep.data.qpos[base + 1]))))
+        surfaces.append("/".join(ep.surface()))  # the ground under the base as the decision is made: "look/feel"
         blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
         alpha, dh, k = policy.choose(ep, seeds.behaviour, blind)
         caption = f"{policy.name}: candidate {k}  alpha {alpha:.2f}  dh {dh:+.3f} m{'  blind' if blind else ''}"

@@ -28,14 +28,19 @@ from cart.tss import SequenceLibrary
 
 
 class Situation(Protocol):
-    """What a policy may consult at a decision: the robot's observation, and (the oracles only,
-    in simulation) the labeller that branches every candidate from the current state.
-    A data-collection or evaluation episode (``cart.data.collect.Episode``) is one."""
+    """What a policy may consult at a decision: the robot's observation, and (the oracles and
+    look_only, in simulation) the labeller that branches every candidate from the current state
+    and the surface under the base. A data-collection or evaluation episode
+    (``cart.data.collect.Episode``) is one."""
 
     brancher: Brancher
 
     def observe(self) -> dict:
         """RGB-D, height scan and proprioceptive window now (the keys the DataModule yields)."""
+        ...
+
+    def surface(self) -> tuple[str, str]:
+        """(visual, physical) class of the ground under the base now, without rendering."""
         ...
 
 
@@ -74,7 +79,7 @@ class LookCommand:
         self.commands = commands
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
-        alpha, dh = self.commands.get(str(episode.observe()["visual"]), (1.0, 0.0))
+        alpha, dh = self.commands.get(episode.surface()[0], (1.0, 0.0))  # the look, read without a render
         return float(alpha), float(dh), -1
 
 
