@@ -4,6 +4,7 @@ defaults:
   - labelling
   - model: cart
   - eval: default
+  - experiment: null  # experiment=NAME: that experiment's world and eval settings
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
 

@@ -32,7 +32,8 @@ def _surfaces(course) -> list[tuple[str, str]]:
     return [(t.visual, t.physical) for t in course.tiles[1:-1]]
 
 
-@pytest.mark.parametrize("terrain", ["snow_grass", "ice_grass", "grass_ice", "grass_powder"])
+@pytest.mark.parametrize("terrain", ["snow_grass", "ice_grass", "grass_ice", "grass_powder",
+                                     "powder_grass"])
 def test_paradox_courses_vary_with_the_seed_and_hold_every_surface_equally(terrain):
     a, b = _course(f"terrain={terrain}", seed=0), _course(f"terrain={terrain}", seed=1)
     for course in (a, b):

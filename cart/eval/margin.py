@@ -19,9 +19,10 @@ from cart.eval.statistics import method_summary
 from cart.modules.model_io import load_model, set_selection
 
 
-def choose_margin(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int, out_dir: Path,
-                  progress: bool = True) -> dict:
-    """The chosen margin and the validation table; also stored in ``ckpt``'s card."""
+def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int, out_dir: Path,
+                 progress: bool = True) -> list[dict]:
+    """Per candidate margin, the model's success rate, mean cost and angular-rate variance on
+    ``trials`` validation courses per scenario (under ``cfg.eval.hold``); resumable in ``out_dir``."""
     if not margins or any(m < 0 for m in margins):
         raise ConfigError(f"selection.margins={list(margins)}: must be a non-empty list of margins >= 0 (J units)")
     model, _ = load_model(ckpt)
@@ -38,8 +39,19 @@ def choose_margin(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int
         s = method_summary(rows, n_boot=1)["cart"]
         table.append({"margin": float(margin), "success_rate": s["success_rate"], "cost": s["cost"],
                       "angular_rate_var": s["angular_rate_var"], "trials": len(rows)})
-    best = max(table, key=lambda r: (r["success_rate"], -r["cost"]))
-    selection = {"margin": best["margin"], "chosen_on": "validation", "table": table}
+    return table
+
+
+def best_row(table: list[dict]) -> dict:
+    """The highest success rate, ties broken by the lower mean rollout cost."""
+    return max(table, key=lambda r: (r["success_rate"], -r["cost"]))
+
+
+def choose_margin(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int, out_dir: Path,
+                  progress: bool = True) -> dict:
+    """The chosen margin and the validation table; also stored in ``ckpt``'s card."""
+    table = margin_table(cfg, ckpt, margins, trials, out_dir, progress)
+    selection = {"margin": best_row(table)["margin"], "chosen_on": "validation", "table": table}
     set_selection(ckpt, selection)
     (out_dir / "margin.json").write_text(json.dumps(selection, indent=2))
     return selection
