@@ -1,0 +1,57 @@
+"""benchmarks/selection_rule.py: the margin and the hold rule chosen on validation courses."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT, SMALL, compose, load_benchmark
+
+
+def test_evaluation_takes_an_experiment_and_its_eval_settings():
+    cfg = compose("evaluate", "experiment=go2_powder")
+    assert list(cfg.eval.terrains) == ["grass_powder"] and cfg.eval.hold is True
+    assert cfg.controller.policy_path.endswith("policy.onnx") and cfg.task.speed == 0.5
+
+
+@pytest.mark.parametrize(("argument", "message"), [
+    ("margins=0,x", "error: margins=0,x: a comma-separated list of numbers"),
+    ("margins=0,-0.1", "error: margins=0,-0.1: every margin must be >= 0"),
+    ("trials=0", "error: trials=0: a whole number of validation courses >= 1"),
+    ("result=../x", "error: result='../x': a file stem"),
+])
+def test_selection_rule_refuses_bad_input_in_one_line(tmp_path, argument, message):
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),
+                          f"ckpt={tmp_path / 'model.pt'}", argument], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 2 and run.stderr.strip().splitlines()[-1].startswith(message)
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_selection_rule_without_a_model_file_names_the_key(tmp_path):
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),
+                          f"ckpt={tmp_path / 'none.pt'}"], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 2 and run.stderr.strip().endswith("no model file there (a train.py run's model.pt)")
+
+
+def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp_path, monkeypatch,
+                                                                             trained_checkpoint):
+    bench = load_benchmark("selection_rule")
+    monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
+    out = tmp_path / "trials"
+    world = ["robot=anymal", "terrain=snow_grass", *SMALL[:3], "eval.workers=1", "eval.max_decisions=3",
+             "eval.terrains=[snow_grass]", "eval.difficulties=[0.3]"]
+    line = bench.main([f"ckpt={trained_checkpoint}", "result=rule", "margins=0,0.5", "trials=1", f"out={out}",
+                       *world])
+    result = __import__("json").loads((tmp_path / "rule.json").read_text())
+    # margin 0 once (the hold rule changes nothing there), the other margin with and without hold
+    assert [(r["hold"], r["margin"]) for r in result["table"]] == [(False, 0.0), (False, 0.5), (True, 0.5)]
+    assert all(r["trials"] == 1 and 0.0 <= r["success_rate"] <= 1.0 for r in result["table"])
+    assert (result["chosen"]["hold"], result["chosen"]["margin"]) in [(r["hold"], r["margin"]) for r in result["table"]]
+    chosen = line["chosen"]
+    assert line["override"] == f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g}"
+    assert len(result["model_sha256"]) == 64 and "trials=1" in result["command"]
+    # validation courses only, each rule's trials in its own resumable directory
+    for sub in ("no_hold/margin_0", "no_hold/margin_0.5", "hold/margin_0.5"):
+        rows = (out / sub / "trials.jsonl").read_text().splitlines()
+        assert len(rows) == 1 and '"method": "cart"' in rows[0]
