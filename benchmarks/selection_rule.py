@@ -4,12 +4,14 @@ applied now instead of the nominal). Each (hold, margin) drives ``trials`` valid
 (``eval.split=validation``, never the test courses) of each of the training config's
 ``eval.terrains``; the best success rate wins, ties broken by the lower mean rollout cost, as in
 ``cart.eval.margin``. With margin 0 the hold rule changes nothing, so it is run once (hold=false).
-Nothing is stored in the checkpoint: pass the choice to a study as ``eval.hold=H eval.margin=M``.
-Writes benchmarks/results/STEM.json (default selection_rule); the trials stay in ``out=DIR``
-(resumable).
+With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin and
+hold rule), so every evaluation with ``eval.margin`` and ``eval.hold`` unset runs it, each model its
+own; otherwise pass it as ``eval.hold=H eval.margin=M``. Writes benchmarks/results/STEM.json
+(default selection_rule; ``model_sha256`` is the file as scored, before any store); the trials
+stay in ``out=DIR`` (resumable).
 
     python benchmarks/selection_rule.py ckpt=PATH [experiment=NAME ...evaluation overrides] [result=STEM]
-        [margins=0,0.02,0.05,0.1] [trials=30] [out=DIR]
+        [margins=0,0.02,0.05,0.1] [trials=30] [store=false] [out=DIR]
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from omegaconf import open_dict
 import cart.config.store  # noqa: F401
 from cart.errors import ConfigError
 from cart.eval.margin import best_row, margin_table
+from cart.modules.model_io import set_selection
 
 
 def _numbers(option: str, text: str) -> list[float]:
@@ -40,6 +43,9 @@ def main(argv: list[str]) -> dict:
     margins_text, rest = split_arg(rest, "margins", "0,0.02,0.05,0.1")
     trials_text, rest = split_arg(rest, "trials", "30")
     ckpt_text, rest = split_arg(rest, "ckpt", "")
+    store_text, rest = split_arg(rest, "store", "false")
+    if store_text not in ("true", "false"):
+        raise ConfigError(f"store={store_text}: true or false")
     out, overrides = split_out(rest, ROOT / "outputs" / "selection_rule" / stem)
     check_stem("result=", stem)
     margins = _numbers("margins", margins_text)
@@ -61,8 +67,12 @@ def main(argv: list[str]) -> dict:
             table = margin_table(run_cfg, ckpt, candidates, int(trials_text), out / ("hold" if hold else "no_hold"))
             rows += [{"hold": hold, **row} for row in table]
     best = best_row(rows)
+    scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
+    if store_text == "true":
+        set_selection(ckpt, {"margin": best["margin"], "hold": best["hold"], "chosen_on": "validation",
+                             "table": rows, "trials": int(trials_text), "by": "benchmarks/selection_rule.py"})
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
-              "model_sha256": hashlib.sha256(ckpt.read_bytes()).hexdigest(),
+              "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": int(trials_text),
               "chosen": {"hold": best["hold"], "margin": best["margin"]},
               "override": f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g}", "table": rows}

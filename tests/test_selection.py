@@ -143,6 +143,7 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
             super().__init__()
             self.register_buffer("sequences", seqs)
             self.nominal_index, self.margin, self.fall_cost = library.nominal_index, 0.015, 5.0
+            self.hold = False  # the rule stored with the margin (load_model reads it from the card)
             self.best, self.held, self.w = best, held, torch.nn.Parameter(torch.zeros(1))
 
         @property
@@ -177,5 +178,9 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
         assert held.choose(episode, rng, False)[2] == k
         assert CartPolicy(model).choose(episode, rng, False)[2] == best  # against nominal it would switch
         assert held.choose(Episode(), rng, False)[2] == best  # a new episode starts from nominal again
+        model.hold = True  # a model whose margin was chosen under hold runs hold unless told otherwise
+        assert CartPolicy(model).hold and not CartPolicy(model, hold=False).hold
+        model.hold = False
+        assert CartPolicy(model, hold=True).hold and not CartPolicy(model).hold
     finally:
         policies.observation_batch = original

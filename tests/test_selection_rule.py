@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 
 import pytest
 from conftest import ROOT, SMALL, compose, load_benchmark
+
+from cart.modules.model_io import load_model
 
 
 def test_evaluation_takes_an_experiment_and_its_eval_settings():
@@ -20,6 +23,7 @@ def test_evaluation_takes_an_experiment_and_its_eval_settings():
     ("margins=0,-0.1", "error: margins=0,-0.1: every margin must be >= 0"),
     ("trials=0", "error: trials=0: a whole number of validation courses >= 1"),
     ("result=../x", "error: result='../x': a file stem"),
+    ("store=yes", "error: store=yes: true or false"),
 ])
 def test_selection_rule_refuses_bad_input_in_one_line(tmp_path, argument, message):
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),
@@ -41,7 +45,9 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
     out = tmp_path / "trials"
     world = ["robot=anymal", "terrain=snow_grass", *SMALL[:3], "eval.workers=1", "eval.max_decisions=3",
              "eval.terrains=[snow_grass]", "eval.difficulties=[0.3]"]
-    line = bench.main([f"ckpt={trained_checkpoint}", "result=rule", "margins=0,0.5", "trials=1", f"out={out}",
+    ckpt = tmp_path / "model.pt"  # a copy: the choice is stored in its card
+    shutil.copy(trained_checkpoint, ckpt)
+    line = bench.main([f"ckpt={ckpt}", "result=rule", "margins=0,0.5", "trials=1", f"out={out}", "store=true",
                        *world])
     result = __import__("json").loads((tmp_path / "rule.json").read_text())
     # margin 0 once (the hold rule changes nothing there), the other margin with and without hold
@@ -50,7 +56,11 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
     assert (result["chosen"]["hold"], result["chosen"]["margin"]) in [(r["hold"], r["margin"]) for r in result["table"]]
     chosen = line["chosen"]
     assert line["override"] == f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g}"
-    assert len(result["model_sha256"]) == 64 and "trials=1" in result["command"]
+    assert len(result["model_sha256"]) == 64 and "trials=1" in result["command"] and result["stored"]
+    # stored: the model now runs the chosen margin and hold rule wherever eval.margin and eval.hold are unset
+    model, card = load_model(ckpt)
+    assert (model.margin, model.hold) == (chosen["margin"], chosen["hold"])
+    assert card.selection["by"] == "benchmarks/selection_rule.py" and len(card.selection["table"]) == 3
     # validation courses only, each rule's trials in its own resumable directory
     for sub in ("no_hold/margin_0", "no_hold/margin_0.5", "hold/margin_0.5"):
         rows = (out / sub / "trials.jsonl").read_text().splitlines()

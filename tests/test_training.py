@@ -215,6 +215,7 @@ def test_fall_aware_model_chooses_its_margin_on_validation_courses(tmp_path):
     model, card = load_model(run / "model.pt")
     assert model.heads and card.selection["chosen_on"] == "validation"
     assert model.margin == card.selection["margin"] and len(card.selection["table"]) == 2
+    assert card.selection["hold"] is False and model.hold is False  # chosen against the nominal, stored so
     for metric in ("val/fall_regret", "val/choice_falls", "val/nominal_falls", "test/regret"):
         assert metric in out
     runs = sorted(p.name for p in (run / "selection").iterdir())

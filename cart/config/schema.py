@@ -354,8 +354,9 @@ class EvalConfig:
     noise: NoiseConfig = field(default_factory=NoiseConfig)  # of robust_oracle
     margin: float | None = None  # CART's do-no-harm margin (J units); null: the one stored in the checkpoint
     # true: the margin is measured against holding the command CART applies now (hysteresis: leave
-    # it only for a predicted gain over it above the margin) instead of against the nominal command
-    hold: bool = False
+    # it only for a predicted gain over it above the margin) instead of against the nominal command;
+    # null: the rule stored in the checkpoint with its margin (false where it stores none)
+    hold: bool | None = None
     # CART leaves that command only where the model predicts it falls with a probability above
     # this (deviate for a foreseen fall, not for small cost gains); null: no gate
     fall_gate: float | None = None

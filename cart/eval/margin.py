@@ -2,8 +2,9 @@
 
 For each candidate margin the model drives the validation courses (``eval.split=validation``,
 never the test courses) of the evaluation's scenarios; the margin with the highest success
-rate wins, ties broken by the lower mean rollout cost. The choice and the table behind it
-go into the checkpoint's card, where the runtime policy reads it.
+rate wins, ties broken by the lower mean rollout cost. The choice, the hold rule it was made
+under (``eval.hold``) and the table behind it go into the checkpoint's card, where the runtime
+policy reads them.
 """
 
 from __future__ import annotations
@@ -51,7 +52,9 @@ def choose_margin(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int
                   progress: bool = True) -> dict:
     """The chosen margin and the validation table; also stored in ``ckpt``'s card."""
     table = margin_table(cfg, ckpt, margins, trials, out_dir, progress)
-    selection = {"margin": best_row(table)["margin"], "chosen_on": "validation", "table": table}
+    hold = cfg.eval.get("hold")  # the rule the margins ran under, stored with the one chosen
+    hold = load_model(ckpt)[0].hold if hold is None else bool(hold)
+    selection = {"margin": best_row(table)["margin"], "hold": hold, "chosen_on": "validation", "table": table}
     set_selection(ckpt, selection)
     (out_dir / "margin.json").write_text(json.dumps(selection, indent=2))
     return selection

@@ -154,10 +154,11 @@ class CartPolicy:
 
     def __init__(self, model: CARTModule, name: str = "cart",
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
-                 hold: bool = False, fall_gate: float | None = None) -> None:
+                 hold: bool | None = None, fall_gate: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
-        self.hold, self.fall_gate = hold, fall_gate
+        self.hold = model.hold if hold is None else hold  # None: the rule its margin was chosen under
+        self.fall_gate = fall_gate
         self.last_scores: np.ndarray | None = None
         self.last_context: np.ndarray | None = None
         self.last_outputs: dict[str, torch.Tensor] | None = None  # the model's per-candidate outputs it decided from
@@ -211,8 +212,16 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 def selection_rule(eval_cfg) -> dict:
     """CART's selection rule from an ``eval`` config (margin, hold, fall_gate), as make_policy takes it."""
     margin, gate = eval_cfg.margin, eval_cfg.fall_gate
-    return {"margin": None if margin is None else float(margin), "hold": bool(eval_cfg.hold),
+    hold = eval_cfg.get("hold")
+    return {"margin": None if margin is None else float(margin), "hold": None if hold is None else bool(hold),
             "fall_gate": None if gate is None else float(gate)}
+
+
+def applied_rule(model: CARTModule, eval_cfg) -> dict:
+    """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin and hold."""
+    rule = selection_rule(eval_cfg)
+    return {"margin": model.margin if rule["margin"] is None else rule["margin"],
+            "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"]}
 
 
 LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
@@ -239,7 +248,7 @@ def look_commands(eval_cfg, methods=()) -> dict[str, tuple[float, float]] | None
 
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
-                margin: float | None = None, hold: bool = False, fall_gate: float | None = None,
+                margin: float | None = None, hold: bool | None = None, fall_gate: float | None = None,
                 look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)

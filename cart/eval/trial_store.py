@@ -59,7 +59,8 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
     """sha256 of each model-based method's checkpoint, plus the decision rule it runs with where
     ``eval.margin``, ``eval.hold`` or ``eval.fall_gate`` set one: its trials are only reused for the same."""
     rule = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
-    rule += ":hold" if cfg.eval.get("hold", False) else ""
+    hold = cfg.eval.get("hold")  # null: the checkpoint's own rule, which its digest covers
+    rule += "" if hold is None else (":hold" if hold else ":no_hold")
     rule += "" if cfg.eval.get("fall_gate") is None else f":gate={float(cfg.eval.fall_gate):g}"
     out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + rule
            for m in cfg.eval.methods if m in MODEL_BASED}

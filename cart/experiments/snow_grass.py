@@ -303,9 +303,13 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
 
 
 def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
-    from cart.eval.policies import look_commands, selection_rule
+    from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.policies import applied_rule, look_commands, selection_rule
 
     s, dt = cfg.study, float(cfg.tss.decision_dt)
+    models = {"cart": cfg.ckpt, "vision_only": s.vision_only_ckpt}
+    rules = {m: applied_rule(load_checkpoint(models[m])[0], cfg.eval)
+             for m in ("cart", "vision_only") if m == "cart" or m in s.methods}
     traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
     write_csv(out / "decisions.csv", flat)
@@ -404,6 +408,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
               "paradox_visits": len(latencies["full"]), "agreement": agree,
               "selection_rule": selection_rule(cfg.eval),  # cart's and vision_only's (null margin: each model's own)
+              "applied_rules": rules,  # the margin and hold each model ran with (its own where the above is null)
               "look_commands": look_commands(cfg.eval),  # look_only's table (null: not set)
               **{k: v for k, v in compared.items() if k != "command_tables"},
               "oracle_table": compared.get("command_tables", {}).get("oracle", {}),

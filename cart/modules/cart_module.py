@@ -56,6 +56,7 @@ class CARTModule(L.LightningModule):
                              outputs=3 if self.heads else 1)
         self.fall_cost = float(fall_cost)  # J of a fall (cost.fall_penalty): weighs predicted fall risk
         self.margin = 0.0  # do-no-harm margin in J units; load_model sets the one chosen on validation
+        self.hold = False  # whether that margin protects the command applied now (the rule it was chosen under)
         self.optimizer_factory = optimizer
         self.ext_dropout = float(ext_dropout)
         self._generator = torch.Generator().manual_seed(int(seed))

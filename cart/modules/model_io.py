@@ -237,6 +237,10 @@ def load_model(path: str | Path) -> tuple[CARTModule, ModelCard]:
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or margin < 0:
         raise CheckpointError(f"ckpt: {path}: card.selection.margin={margin!r} must be a number >= 0")
     model.margin = float(margin)
+    hold = card.selection.get("hold", False)
+    if not isinstance(hold, bool):
+        raise CheckpointError(f"ckpt: {path}: card.selection.hold={hold!r} must be true or false")
+    model.hold = hold
     return model.eval(), card
 
 
