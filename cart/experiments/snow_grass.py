@@ -308,7 +308,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
 
     s, dt = cfg.study, float(cfg.tss.decision_dt)
     models = {"cart": cfg.ckpt, "vision_only": s.vision_only_ckpt}
-    rules = {m: applied_rule(load_checkpoint(models[m])[0], cfg.eval)
+    rules = {m: applied_rule(load_checkpoint(models[m]), cfg.eval)
              for m in ("cart", "vision_only") if m == "cart" or m in s.methods}
     traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
