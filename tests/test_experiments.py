@@ -81,6 +81,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
     assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None}
+    assert saved["applied_rules"] == {"cart": {"margin": 10.0, "hold": True, "fall_gate": None}}  # no vision_only
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}
