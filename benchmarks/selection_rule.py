@@ -53,6 +53,7 @@ def main(argv: list[str]) -> dict:
         raise ConfigError(f"margins={margins_text}: every margin must be >= 0 (J units)")
     if not trials_text.isdigit() or int(trials_text) < 1:
         raise ConfigError(f"trials={trials_text}: a whole number of validation courses >= 1")
+    trials = int(trials_text)
     ckpt = Path(ckpt_text)
     if not ckpt_text or not ckpt.is_file():
         raise ConfigError(f"ckpt={ckpt_text}: no model file there (a train.py run's model.pt)")
@@ -64,16 +65,16 @@ def main(argv: list[str]) -> dict:
             run_cfg.eval.hold = hold
         candidates = [m for m in margins if not (hold and m == 0)]
         if candidates:
-            table = margin_table(run_cfg, ckpt, candidates, int(trials_text), out / ("hold" if hold else "no_hold"))
+            table = margin_table(run_cfg, ckpt, candidates, trials, out / ("hold" if hold else "no_hold"))
             rows += [{"hold": hold, **row} for row in table]
     best = best_row(rows)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
     if store_text == "true":
         set_selection(ckpt, {"margin": best["margin"], "hold": best["hold"], "chosen_on": "validation",
-                             "table": rows, "trials": int(trials_text), "by": "benchmarks/selection_rule.py"})
+                             "table": rows, "trials": trials, "by": "benchmarks/selection_rule.py"})
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
               "model_sha256": scored, "stored": store_text == "true",
-              "terrains": list(cfg.eval.terrains), "trials": int(trials_text),
+              "terrains": list(cfg.eval.terrains), "trials": trials,
               "chosen": {"hold": best["hold"], "margin": best["margin"]},
               "override": f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g}", "table": rows}
     write_result(stem, result)

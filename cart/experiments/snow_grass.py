@@ -307,9 +307,9 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
     from cart.eval.policies import applied_rule, look_commands, selection_rule
 
     s, dt = cfg.study, float(cfg.tss.decision_dt)
-    models = {"cart": cfg.ckpt, "vision_only": s.vision_only_ckpt}
-    rules = {m: applied_rule(load_checkpoint(models[m]), cfg.eval)
-             for m in ("cart", "vision_only") if m == "cart" or m in s.methods}
+    rules = {"cart": applied_rule(load_checkpoint(cfg.ckpt), cfg.eval)}
+    if "vision_only" in s.methods:
+        rules["vision_only"] = applied_rule(load_checkpoint(s.vision_only_ckpt), cfg.eval)
     traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
     write_csv(out / "decisions.csv", flat)
