@@ -102,6 +102,14 @@ def test_command_table_and_switch_latency_on_a_hand_example():
     assert paradox.held_shares([flicker], reference) == [pytest.approx((0.25, 0.75))]
     assert paradox.follow_latencies([flicker], reference) == [0.0]  # the first hit alone says "switched"
     assert paradox.held_shares([row], same) == []
+    # the same measures from the rows alone, as a study and the selection benchmark report them
+    switching = paradox.feel_switching([row], dt=0.4)
+    assert switching["switch_fraction"] == 0.5 and switching["switch_visits"] == 2
+    assert switching["followed_visits"] == 1 and switching["switch_latency_s"] == pytest.approx(0.8)
+    assert (switching["held_visits"], switching["feel_share"], switching["look_share"]) == (1, 1.0, 0.0)
+    assert switching["natural_commands"] == {"grass": [1.0, 0.04], "ice": [0.6, 0.0]}
+    blind = paradox.feel_switching([_row(["grass/grass", "grass/ice", "ice/ice"], [fast, fast, fast])], dt=0.4)
+    assert math.isnan(blind["switch_fraction"]) and blind["switch_visits"] == 0 and blind["feel_share"] is None
     m = paradox.method_metrics([{**row, "time": 10.0, "slip": 2.0, "distance": 4.0, "fell": True, "success": False,
                                  "angular_rate_var": 0.3},
                                 {**row, "time": 20.0, "slip": 2.0, "distance": 10.0, "fell": False, "success": True,

@@ -53,6 +53,9 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
     # margin 0 once (the hold rule changes nothing there), the other margin with and without hold
     assert [(r["hold"], r["margin"]) for r in result["table"]] == [(False, 0.0), (False, 0.5), (True, 0.5)]
     assert all(r["trials"] == 1 and 0.0 <= r["success_rate"] <= 1.0 for r in result["table"])
+    # how each rule follows the feel is reported beside it (None where no paradox visit can tell)
+    assert all(r["switch_fraction"] is None or 0.0 <= r["switch_fraction"] <= 1.0 for r in result["table"])
+    assert all(isinstance(r["switch_visits"], int) and r["switch_visits"] >= 0 for r in result["table"])
     assert (result["chosen"]["hold"], result["chosen"]["margin"]) in [(r["hold"], r["margin"]) for r in result["table"]]
     chosen = line["chosen"]
     assert line["override"] == f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g}"

@@ -10,6 +10,7 @@ policy reads them.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from omegaconf import DictConfig, open_dict
@@ -17,13 +18,15 @@ from omegaconf import DictConfig, open_dict
 from cart.errors import ConfigError
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
+from cart.experiments.paradox import feel_switching
 from cart.modules.model_io import load_model, set_selection
 
 
 def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int, out_dir: Path,
                  progress: bool = True) -> list[dict]:
     """Per candidate margin, the model's success rate, mean cost and angular-rate variance on
-    ``trials`` validation courses per scenario (under ``cfg.eval.hold``); resumable in ``out_dir``."""
+    ``trials`` validation courses per scenario (under ``cfg.eval.hold``), and on paradox tiles its
+    ``switch_fraction`` (None where undefined), visits and feel share; resumable in ``out_dir``."""
     if not margins or any(m < 0 for m in margins):
         raise ConfigError(f"selection.margins={list(margins)}: must be a non-empty list of margins >= 0 (J units)")
     model, _ = load_model(ckpt)
@@ -38,9 +41,17 @@ def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int,
             run.eval.update(split="validation", methods=["cart"], trials=int(trials), margin=float(margin))
         rows = run_trials(run, out_dir / f"margin_{margin:g}", progress)
         s = method_summary(rows, n_boot=1)["cart"]
+        switching = feel_switching(rows, float(cfg.tss.decision_dt))
         table.append({"margin": float(margin), "success_rate": s["success_rate"], "cost": s["cost"],
-                      "angular_rate_var": s["angular_rate_var"], "trials": len(rows)})
+                      "angular_rate_var": s["angular_rate_var"], "trials": len(rows),
+                      # reported, not chosen on: on paradox courses, how the rule follows the feel
+                      "switch_fraction": _finite(switching["switch_fraction"]),
+                      "switch_visits": switching["switch_visits"], "feel_share": switching["feel_share"]})
     return table
+
+
+def _finite(x: float) -> float | None:
+    return x if math.isfinite(x) else None
 
 
 def best_row(table: list[dict]) -> dict:

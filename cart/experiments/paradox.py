@@ -92,6 +92,24 @@ def switch_fraction(latencies: list[float], within: int = 2) -> float:
     return float(np.mean([np.isfinite(x) and x <= within for x in latencies])) if latencies else float("nan")
 
 
+def feel_switching(rows: list[dict], dt: float) -> dict:
+    """How one method's trials follow the feel on paradox tiles, against its own commands on true
+    tiles (``natural_commands``): ``switch_fraction`` (NaN where no visit can tell, as where its
+    commands on the two true classes agree), the latency in seconds over the visits that followed,
+    the visit counts, and the shares held from the third decision (``held_shares``)."""
+    natural = natural_commands(command_table(rows))
+    lat = follow_latencies(rows, natural)
+    held = held_shares(rows, natural)
+    got = [x for x in lat if np.isfinite(x)]
+    return {"switch_fraction": switch_fraction(lat), "held_visits": len(held),
+            "feel_share": float(np.mean([h[0] for h in held])) if held else None,
+            "look_share": float(np.mean([h[1] for h in held])) if held else None,
+            "switch_latency_s": float(np.mean(got)) * dt if got else None,
+            "followed_visits": len(got),  # visits whose command followed the feel at all
+            "switch_visits": len(lat),  # visits where its commands on the two true classes differ
+            "natural_commands": {k: list(v) for k, v in natural.items()}}
+
+
 def method_metrics(rows: list[dict]) -> dict[str, float]:
     """Time, slip per second and per metre walked, fall rate and angular-rate variance over a
     method's trials. Per second a slower command on a slippery tile spends a larger share of the

@@ -286,19 +286,7 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
     for method, key in (("cart", ""), ("vision_only", "_vision_only")):
         if method not in by_method:
             continue
-        natural = paradox.natural_commands(tables[method])
-        lat = paradox.follow_latencies(by_method[method], natural)
-        out[f"switch_fraction{key}"] = paradox.switch_fraction(lat)
-        held = paradox.held_shares(by_method[method], natural)
-        out[f"held_visits{key}"] = len(held)
-        for i, which in enumerate(("feel", "look")):
-            out[f"{which}_share{key}"] = float(np.mean([h[i] for h in held])) if held else None
-        got = [x for x in lat if np.isfinite(x)]
-        out[f"switch_latency_s{key}"] = float(np.mean(got)) * dt if got else None
-        out[f"followed_visits{key}"] = len(got)  # visits whose command followed the feel at all
-        # visits where the method's commands on the two true classes differ (the others cannot tell)
-        out[f"switch_visits{key}"] = len(lat)
-        out[f"natural_commands{key}"] = {k: list(v) for k, v in natural.items()}
+        out.update({f"{k}{key}": v for k, v in paradox.feel_switching(by_method[method], dt).items()})
     return out
 
 
