@@ -40,7 +40,7 @@ from evaluation_bench import check_stem, write_result
 import cart.config.store  # noqa: F401
 from cart.config.paths import CONF_DIR
 from cart.errors import ConfigError
-from cart.experiments.paradox import constant_commands
+from cart.eval.paradox import constant_commands
 from cart.sim.fixed_walk import walk
 from cart.tss import build_library
 

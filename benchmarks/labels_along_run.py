@@ -36,7 +36,7 @@ from cart.eval.checkpoints import load_checkpoint
 from cart.eval.closed_loop import run_trial
 from cart.eval.eval_config import course_seeds
 from cart.eval.policies import CartPolicy, Situation, selection_rule
-from cart.experiments.paradox import constant_commands
+from cart.eval.paradox import constant_commands
 from cart.tss import SequenceLibrary, build_library
 
 TRACK = TERMS.index("track")  # the tracking column of the labels' cost terms

@@ -1,5 +1,5 @@
 """The visual-texture paradox: seed-varying courses, disguised tiles, per-tile physics, and the
-pure analysis of commands per look/feel surface (cart.experiments.paradox)."""
+pure analysis of commands per look/feel surface (cart.eval.paradox)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from omegaconf import OmegaConf, open_dict
 from cart.config.schema import PhysicalClass
 from cart.data.generation import dataset_spec, spec_hash
 from cart.errors import ConfigError
-from cart.experiments import paradox
+from cart.eval import paradox
 from cart.sim.terrain.course import build_course
 from cart.tss import build_library
 

@@ -16,9 +16,9 @@ from pathlib import Path
 from omegaconf import DictConfig, open_dict
 
 from cart.errors import ConfigError
+from cart.eval.paradox import feel_switching
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
-from cart.experiments.paradox import feel_switching
 from cart.modules.model_io import load_model, set_selection
 
 

@@ -16,7 +16,7 @@ grass-looking ice, or grass over rubble's hidden stones).
    (``switch_fraction``: within 2), which of the two it holds from the third decision on
    (``feel_share``, ``look_share``), where its mean command on paradox tiles lies between its
    means on the look's and the feel's true tiles (``feel_following``), and time, slip per
-   second and per metre walked, falls and angular-rate variance per method (``cart.experiments.paradox``).
+   second and per metre walked, falls and angular-rate variance per method (``cart.eval.paradox``).
 Writes decisions.csv, assignment.png, commands.csv, trials.csv (each method's trials on the
 held-out courses), profiles.csv (their commands and ground per decision), summary.md (with CART
 paired against vision_only and nominal) and, with
@@ -35,9 +35,10 @@ from matplotlib.figure import Figure
 from omegaconf import DictConfig, OmegaConf
 
 from cart.errors import ConfigError
+from cart.eval import paradox
 from cart.eval.csv_rows import write_csv
 from cart.eval.jsonsafe import json_safe
-from cart.experiments import Study, paradox, run_study
+from cart.experiments import Study, run_study
 from cart.experiments.common import markdown_table, parallel_map
 
 if TYPE_CHECKING:  # the policies load torch; workers import them where they run
