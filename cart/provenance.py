@@ -2,7 +2,10 @@
 
 Closed-loop trials on hard courses are chaotic: one machine and installation repeat them
 bit for bit, but another MuJoCo release or CPU moves single outcomes, so result files name
-the software and hardware they were measured with.
+the software and hardware they were measured with. Training too: torch picks its CPU kernels by
+instruction set (AVX2, AVX512, ...), and the same commit, seed and dataset config have trained
+different weights on two machines whose CPUs both read "AMD EPYC" (README, "Retrained from
+today's code").
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ import platform
 from importlib import metadata
 from pathlib import Path
 
-PACKAGES = ("mujoco", "dm-control", "torch", "numpy")
+PACKAGES = ("mujoco", "dm-control", "torch", "numpy", "lightning", "onnxruntime")
 
 
 def cpu_model() -> str:
@@ -24,12 +27,22 @@ def cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+def torch_cpu_kernels() -> str:
+    """The instruction set torch's CPU kernels run with here (e.g. ``AVX512``), or why not known."""
+    try:
+        import torch  # only here: provenance is read by light tools too
+    except ImportError:
+        return "torch not installed"
+    return str(torch.backends.cpu.get_cpu_capability())
+
+
 def software() -> dict[str, str]:
-    """Installed versions of :data:`PACKAGES`, Python, the machine and its CPU."""
+    """Installed versions of :data:`PACKAGES`, Python, the machine, its CPU and torch's CPU kernels."""
     out = {}
     for name in PACKAGES:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
-    return {**out, "python": platform.python_version(), "machine": platform.machine(), "cpu": cpu_model()}
+    return {**out, "python": platform.python_version(), "machine": platform.machine(), "cpu": cpu_model(),
+            "torch_cpu_kernels": torch_cpu_kernels()}
