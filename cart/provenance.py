@@ -28,11 +28,9 @@ def cpu_model() -> str:
 
 
 def torch_cpu_kernels() -> str:
-    """The instruction set torch's CPU kernels run with here (e.g. ``AVX512``), or why not known."""
-    try:
-        import torch  # only here: provenance is read by light tools too
-    except ImportError:
-        return "torch not installed"
+    """The instruction set torch's CPU kernels run with here (e.g. ``AVX512``)."""
+    import torch  # here, not at module level: importing torch costs a second and most callers never ask
+
     return str(torch.backends.cpu.get_cpu_capability())
 
 
