@@ -1,0 +1,71 @@
+"""What labelled samples say per surface class, and what a model decides on them (pure numpy).
+
+Per "visual/physical" class and constant command: its mean labelled cost (with a 95 % normal
+interval), how often it falls within the horizon, and how often it is the cheapest constant
+(``best_share``). The expected best (lowest mean, which weighs a fall by its penalty) and the
+typical best (most often cheapest, which a ranking loss learns) can differ: that is the first
+thing to read when a learned selector ignores a feel on which the oracle acts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+Command = tuple[float, float]
+
+
+def command_name(command: Command) -> str:
+    return f"{command[0]:.2f},{command[1]:+.2f}"
+
+
+def _shares(picks: np.ndarray, names: list[str]) -> dict[str, float]:
+    return {names[i]: float(np.mean(picks == i)) for i in range(len(names)) if np.any(picks == i)}
+
+
+def label_table(costs: np.ndarray, fell: np.ndarray, surfaces: Sequence[str],
+                constants: Mapping[Command, int]) -> dict[str, dict]:
+    """``costs``/``fell`` [N, K] labels of N samples, ``surfaces`` their "visual/physical" class,
+    ``constants`` {(alpha, dh): library index} of the candidates that hold one command."""
+    costs, fell, surfaces = np.asarray(costs, float), np.asarray(fell, bool), np.asarray(surfaces)
+    names = [command_name(c) for c in constants]
+    columns = list(constants.values())
+    table = {}
+    for surface in sorted(set(surfaces.tolist())):
+        mine = surfaces == surface
+        c, f = costs[mine][:, columns], fell[mine][:, columns]
+        n = len(c)
+        half = 1.96 * c.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full(len(columns), np.nan)
+        mean = c.mean(axis=0)
+        best = c.argmin(axis=1)
+        table[surface] = {
+            "samples": int(n),
+            "commands": {name: {"mean_cost": float(mean[i]),
+                                "ci95": [float(mean[i] - half[i]), float(mean[i] + half[i])],
+                                "fell": float(f[:, i].mean()), "best_share": float(np.mean(best == i))}
+                         for i, name in enumerate(names)},
+            "expected_best": names[int(mean.argmin())],
+            "typical_best": names[int(np.bincount(best, minlength=len(names)).argmax())],
+        }
+    return table
+
+
+def decision_table(first_commands: Sequence[Command], surfaces: Sequence[str],
+                   fall_prob: np.ndarray | None = None,
+                   constants: Mapping[Command, int] | None = None) -> dict[str, dict]:
+    """Per class, the share of samples on which a model's decision starts with each command
+    (``first_commands``: the first command of the chosen sequence per sample) and, with
+    ``fall_prob`` [N, K] and ``constants``, its mean predicted fall probability per constant."""
+    surfaces = np.asarray(surfaces)
+    names = sorted({command_name(c) for c in first_commands} | {command_name(c) for c in constants or {}})
+    picks = np.array([names.index(command_name(c)) for c in first_commands])
+    table = {}
+    for surface in sorted(set(surfaces.tolist())):
+        mine = surfaces == surface
+        row: dict = {"samples": int(mine.sum()), "chosen": _shares(picks[mine], names)}
+        if fall_prob is not None and constants:
+            p = np.asarray(fall_prob, float)[mine]
+            row["fall_prob"] = {command_name(c): float(p[:, k].mean()) for c, k in constants.items()}
+        table[surface] = row
+    return table

@@ -1,0 +1,81 @@
+# ruff: noqa: I001  (cart must be imported before mujoco)
+"""Labels and a model's decisions per surface class (cart.eval.label_table, benchmarks/labels_by_class.py)."""
+
+from __future__ import annotations
+
+import cart  # noqa: F401
+
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from cart.errors import ConfigError
+from cart.eval.label_table import decision_table, label_table
+
+from conftest import SMALL, load_benchmark
+
+CONSTANTS = {(0.6, 0.0): 0, (0.8, 0.0): 2}  # library indices of the two held commands; index 1 is a ramp
+
+
+def test_the_expected_best_weighs_a_fall_the_typical_best_counts_wins():
+    # on powder 0.8 is cheaper on three samples of four and falls on the fourth (penalty 5)
+    costs = np.array([[0.30, 9.0, 0.25], [0.30, 9.0, 0.25], [0.30, 9.0, 0.25], [0.30, 9.0, 5.25],
+                      [0.25, 9.0, 0.20], [0.25, 9.0, 0.22]])
+    fell = np.zeros_like(costs, dtype=bool)
+    fell[3, 2] = True
+    surfaces = ["grass/powder"] * 4 + ["grass/grass"] * 2
+    table = label_table(costs, fell, surfaces, CONSTANTS)
+    powder, grass = table["grass/powder"], table["grass/grass"]
+    assert powder["samples"] == 4 and grass["samples"] == 2
+    assert powder["typical_best"] == "0.80,+0.00" and powder["expected_best"] == "0.60,+0.00"
+    assert powder["commands"]["0.80,+0.00"]["fell"] == 0.25 and powder["commands"]["0.60,+0.00"]["fell"] == 0.0
+    assert powder["commands"]["0.80,+0.00"]["best_share"] == 0.75
+    assert powder["commands"]["0.80,+0.00"]["mean_cost"] == pytest.approx(1.5)
+    lo, hi = powder["commands"]["0.80,+0.00"]["ci95"]
+    assert lo < 1.5 < hi and powder["commands"]["0.60,+0.00"]["ci95"] == pytest.approx([0.30, 0.30])
+    assert grass["typical_best"] == grass["expected_best"] == "0.80,+0.00"
+    assert "9.0" not in json.dumps(table)  # the ramp (index 1) is not a held command
+
+
+def test_decisions_are_shares_per_class_with_mean_fall_probabilities():
+    firsts = [(0.8, 0.0), (0.8, 0.0), (0.6, 0.0), (0.6, 0.0)]
+    probs = np.array([[0.1, 0.5, 0.3], [0.3, 0.5, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.2]])
+    table = decision_table(firsts, ["grass/powder", "grass/powder", "grass/grass", "grass/grass"], probs, CONSTANTS)
+    assert table["grass/powder"]["chosen"] == {"0.80,+0.00": 1.0}
+    assert table["grass/grass"]["chosen"] == {"0.60,+0.00": 1.0}
+    assert table["grass/powder"]["fall_prob"] == pytest.approx({"0.60,+0.00": 0.2, "0.80,+0.00": 0.4})
+    assert "fall_prob" not in decision_table(firsts, ["a/a"] * 4)["a/a"]  # a model without a fall head
+
+
+def test_the_benchmark_reads_a_dataset_and_scores_a_model_on_it(tmp_path, monkeypatch, trained_checkpoint):
+    bench = load_benchmark("labels_by_class")
+    monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
+    data = trained_checkpoint.parent.parent / "data"  # the dataset the fixture's model was trained on
+    world = ["robot=anymal", "terrain=snow_grass", *SMALL[:3], "data.num_samples=12", "data.shard_size=6",
+             "data.max_decisions=6", "data.workers=1", f"data.root={data}"]
+    line = bench.main(["source=train", f"ckpt={trained_checkpoint}", "result=classes",
+                       f"figure={tmp_path / 'classes.png'}", *world])
+    result = json.loads((tmp_path / "classes.json").read_text())
+    assert line["samples"] == result["samples"] == 12 and result["in_sample"]
+    assert sum(v["samples"] for v in result["labels"].values()) == 12
+    decided = result["models"][str(trained_checkpoint)]
+    assert set(decided) == set(result["labels"])
+    for row in decided.values():  # every sample's decision starts with one command
+        assert sum(row["chosen"].values()) == pytest.approx(1.0)
+        assert all(0.0 <= p <= 1.0 for p in row["fall_prob"].values())
+    assert "source=train" in result["command"] and result["software"]["torch"]
+    assert (tmp_path / "classes.png").stat().st_size > 0 and result["figure"] == str(tmp_path / "classes.png")
+
+
+def test_the_benchmark_names_a_bad_argument(tmp_path):
+    bench = load_benchmark("labels_by_class")
+    with pytest.raises(ConfigError, match="source=labels: one of probe, train"):
+        bench.main(["source=labels"])
+    with pytest.raises(ConfigError, match="samples='many'"):
+        bench.main(["samples=many"])
+    with pytest.raises(ConfigError, match="margin=-1"):
+        bench.main(["margin=-1"])
+    with pytest.raises(ConfigError, match="no model file there"):
+        bench.main([f"ckpt={tmp_path / 'none.pt'}"])
