@@ -23,7 +23,7 @@ LAYERS = (
     ("modules", ("cart.modules",)),
     ("eval", ("cart.eval",)),
     ("pipelines", ("cart.aggregation", "cart.experiments")),
-    ("entry", ("cart.train", "cart.evaluate", "cart.generate", "cart.sim.walk", "cart.replay")),
+    ("entry", ("cart.train", "cart.evaluate", "cart.generate", "cart.sim.walk", "cart.replay", "cart.ensemble")),
 )
 ENTRY_POINTS = dict(LAYERS)["entry"]
 # the model knows nothing of MuJoCo: modules sees only the library and the base helpers

@@ -13,7 +13,10 @@ with one line before a single object is built.
 from __future__ import annotations
 
 import functools
+import hashlib
 import inspect
+import json
+import os
 import pickle
 import zipfile
 from collections.abc import Mapping
@@ -28,6 +31,7 @@ from omegaconf.errors import OmegaConfBaseException
 from cart.config.schema import TssConfig
 from cart.errors import ConfigError
 from cart.modules.cart_module import CARTModule
+from cart.modules.ensemble import ModelEnsemble
 from cart.modules.fusion import AttentionFusion, ConcatFusion
 from cart.modules.mesh import MeshEncoder
 from cart.modules.proprio import ProprioEncoder
@@ -37,6 +41,7 @@ from cart.modules.visual import VisualEncoder
 from cart.tss import SequenceLibrary, build_library
 
 FORMAT = "cart-model/2"
+ENSEMBLE_FORMAT = "cart-ensemble/1"  # a JSON file: member model.pt paths with their sha256, and a selection
 # the parts of a run's config a checkpoint needs
 RECORDED = ("model", "tss", "seed", "robot", "controller", "task", "cost")
 
@@ -213,8 +218,11 @@ def read_checkpoint(path: str | Path) -> dict:
     return blob
 
 
-def load_model(path: str | Path) -> tuple[CARTModule, ModelCard]:
-    """Rebuild a model saved by :func:`save_model` (or by the earlier format, which lacks a card)."""
+def load_model(path: str | Path) -> tuple[CARTModule | ModelEnsemble, ModelCard]:
+    """Rebuild a model saved by :func:`save_model` (or by the earlier format, which lacks a card),
+    or an ensemble written by :func:`write_ensemble` (a ``.json`` file)."""
+    if Path(path).suffix == ".json":
+        return load_ensemble(path)
     blob = read_checkpoint(path)
     config = blob.get("config") or {}
     spec = blob.get("model", config.get("model") if isinstance(config, Mapping) else None)
@@ -233,15 +241,115 @@ def load_model(path: str | Path) -> tuple[CARTModule, ModelCard]:
     except RuntimeError as err:
         first = str(err).splitlines()[1].strip() if len(str(err).splitlines()) > 1 else str(err)
         raise CheckpointError(f"ckpt: {path}: weights do not fit the stored model ({first})") from None
-    margin = card.selection.get("margin", 0.0)
+    _apply_selection(model, card.selection, path)
+    return model.eval(), card
+
+
+def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path: str | Path) -> None:
+    """The stored margin and hold rule, checked, onto ``model``."""
+    margin = selection.get("margin", 0.0)
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or margin < 0:
         raise CheckpointError(f"ckpt: {path}: card.selection.margin={margin!r} must be a number >= 0")
     model.margin = float(margin)
-    hold = card.selection.get("hold", False)
+    hold = selection.get("hold", False)
     if not isinstance(hold, bool):
         raise CheckpointError(f"ckpt: {path}: card.selection.hold={hold!r} must be true or false")
     model.hold = hold
-    return model.eval(), card
+
+
+# -- ensembles ------------------------------------------------------------------------------------
+_WORLD = ("robot", "library_hash", "image_size", "scan_size", "proprio_shape", "controller")
+
+
+def sha256_of(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _read_ensemble(path: Path) -> dict:
+    if not path.is_file():
+        raise CheckpointError(f"ckpt: no ensemble file at {path}")
+    try:
+        blob = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise CheckpointError(f"ckpt: {path} is not a readable ensemble JSON ({type(err).__name__})") from None
+    members = blob.get("members") if isinstance(blob, dict) else None
+    if not isinstance(blob, dict) or blob.get("format") != ENSEMBLE_FORMAT or not isinstance(members, list) or \
+            len(members) < 2 or not all(isinstance(m, dict) and isinstance(m.get("path"), str) and
+                                        isinstance(m.get("sha256"), str) for m in members):
+        raise CheckpointError(f"ckpt: {path} is not a CART ensemble (format {ENSEMBLE_FORMAT!r}, members: "
+                              "two or more {path, sha256})")
+    _plain(blob, "ensemble", maps=True)
+    if not isinstance(blob.get("selection", {}), dict):
+        raise CheckpointError(f"ckpt: {path}: selection must be a mapping")
+    return blob
+
+
+def load_ensemble(path: str | Path) -> tuple[ModelEnsemble, ModelCard]:
+    """The ensemble in ``path``: every member verified against its recorded sha256 and made for
+    the same world; the card is the first member's with the ensemble's own selection."""
+    path = Path(path)
+    blob = _read_ensemble(path)
+    members, cards = [], []
+    for entry in blob["members"]:
+        member = Path(entry["path"]) if Path(entry["path"]).is_absolute() else path.parent / entry["path"]
+        if member.suffix == ".json":
+            raise CheckpointError(f"ckpt: {path}: member {entry['path']} is an ensemble; members are model.pt files")
+        if not member.is_file():
+            raise CheckpointError(f"ckpt: {path}: member {member} is missing")
+        if sha256_of(member) != entry["sha256"]:
+            raise CheckpointError(f"ckpt: {path}: member {member} is not the file the ensemble recorded "
+                                  "(sha256 differs); rebuild it with python -m cart.ensemble")
+        model, card = load_model(member)
+        members.append(model)
+        cards.append(card)
+    for card, entry in zip(cards[1:], blob["members"][1:], strict=True):
+        for key in _WORLD:
+            if getattr(card, key) != getattr(cards[0], key):
+                raise CheckpointError(f"ckpt: {path}: member {entry['path']} was trained with {key} = "
+                                      f"{getattr(card, key)}, the first with {getattr(cards[0], key)}")
+    try:
+        ensemble = ModelEnsemble(members)
+    except ValueError as err:
+        raise CheckpointError(f"ckpt: {path}: {err}") from None
+    selection = blob.get("selection", {})
+    _apply_selection(ensemble, selection, path)
+    card = ModelCard(**{**asdict(cards[0]), "selection": dict(selection), "metrics": {}})
+    return ensemble.eval(), card
+
+
+def _write_json(path: Path, blob: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(blob, indent=2))
+    tmp.replace(path)
+
+
+def write_ensemble(path: str | Path, members: list[str | Path]) -> dict:
+    """An ensemble file at ``path`` over ``members`` (model.pt files, checked by loading them all
+    as one); member paths are stored relative to the file's directory."""
+    path = Path(path)
+    if path.suffix != ".json":
+        raise CheckpointError(f"out={path}: an ensemble is a .json file")
+    if len(members) < 2:
+        raise CheckpointError(f"members: an ensemble needs two or more model.pt files, got {len(members)}")
+    if path.exists():
+        raise CheckpointError(f"out={path} exists (its stored selection would be lost); remove it or choose another")
+    entries = []
+    for member in map(Path, members):
+        if not member.is_file():
+            raise CheckpointError(f"members: no model file at {member}")
+        entries.append({"path": os.path.relpath(member.resolve(), path.resolve().parent),
+                        "sha256": sha256_of(member)})
+    blob = {"format": ENSEMBLE_FORMAT, "members": entries, "selection": {}}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")  # beside it, so the relative member paths hold
+    tmp.write_text(json.dumps(blob, indent=2))
+    try:
+        load_ensemble(tmp)  # every member loads, and all were made for one world
+    except CheckpointError as err:
+        tmp.unlink()
+        raise CheckpointError(str(err).replace(str(tmp), str(path))) from None
+    tmp.replace(path)
+    return blob
 
 
 def check_compatible(card: ModelCard, robot: str, library: SequenceLibrary, image_size: list[int],
@@ -260,7 +368,13 @@ def check_compatible(card: ModelCard, robot: str, library: SequenceLibrary, imag
 
 
 def set_selection(path: str | Path, selection: Mapping) -> None:
-    """Store selection settings (e.g. the margin chosen on validation courses) in a model.pt's card."""
+    """Store selection settings (e.g. the margin chosen on validation courses) in a model.pt's card,
+    or in an ensemble file."""
+    if Path(path).suffix == ".json":
+        blob = _read_ensemble(Path(path))
+        blob["selection"] = _plain(dict(selection), "selection", maps=True)
+        _write_json(Path(path), blob)
+        return
     blob = read_checkpoint(path)
     if not isinstance(blob.get("card"), dict):
         raise CheckpointError(f"ckpt: {path} has no card (an earlier format); retrain to store a selection")
