@@ -2,11 +2,11 @@
 its own context, and the decision rule (cart.modules.selection) reads the members' mean score,
 mean predicted advantage and mean fall probability.
 
-Why: one training seed of a go2_powder model crosses between 10 and 23 of the same 30
-validation courses depending on the seed alone (README), and its fall head, calibrated on its
-training samples, predicts a tenth of the falls on held-out courses. Averaging models trained
-from different seeds is the standard cure for both (Lakshminarayanan et al., "Simple and
-scalable predictive uncertainty estimation using deep ensembles", 2017).
+Why: with training seed 0 or 1 alone, the vision-only go2_powder model crosses 10 or 23 of the
+same 30 validation courses (no hold, margin 0; README, "Training seeds"), and the fall heads,
+calibrated on their training samples, predict a tenth of the falls on held-out probe courses.
+Averaging models trained from different seeds is the standard cure for both (Lakshminarayanan
+et al., "Simple and scalable predictive uncertainty estimation using deep ensembles", 2017).
 
 The ensemble's context is its members' contexts side by side; members must share the world
 they were trained for (robot, observation sizes, TSS library, heads).
