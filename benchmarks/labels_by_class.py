@@ -48,10 +48,9 @@ def _number(key: str, text: str, kind: type):
         raise ConfigError(f"{key}={text!r}: must be a {kind.__name__}") from None
 
 
-def surfaces_of(samples) -> list[str]:
-    visual, physical = samples.vocab["visual"], samples.vocab["physical"]
-    return [f"{visual[int(s['visual'])]}/{physical[int(s['physical'])]}" for s in map(samples.__getitem__,
-                                                                                       range(len(samples)))]
+def surfaces_of(rows: list[dict], vocab: dict[str, list[str]]) -> list[str]:
+    """Each decoded sample's "visual/physical" class name."""
+    return [f"{vocab['visual'][int(r['visual'])]}/{vocab['physical'][int(r['physical'])]}" for r in rows]
 
 
 @torch.no_grad()
@@ -126,9 +125,9 @@ def main(argv: list[str]) -> dict:
     else:
         directory = Path(generate(cfg)["dir"])
     samples = load_samples(directory)
-    surfaces = surfaces_of(samples)
     constants = constant_commands(library.sequences)
-    rows = [samples[i] for i in range(len(samples))]
+    rows = [samples[i] for i in range(len(samples))]  # decoded once, read for classes and labels
+    surfaces = surfaces_of(rows, samples.vocab)
     labels = label_table(np.stack([s["costs"].numpy() for s in rows]), np.stack([s["fell"].numpy() for s in rows]),
                          surfaces, constants)
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
