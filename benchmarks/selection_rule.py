@@ -3,7 +3,10 @@ do-no-harm margin, with and without the hold rule (``eval.hold``: the margin pro
 applied now instead of the nominal). Each (hold, margin) drives ``trials`` validation courses
 (``eval.split=validation``, never the test courses) of each of the training config's
 ``eval.terrains``; the best success rate wins, ties broken by the lower mean rollout cost, as in
-``cart.eval.margin``. With margin 0 the hold rule changes nothing, so it is run once (hold=false).
+``cart.eval.margin``. With margin 0 the hold rule changes nothing, so it is run once (hold=false). ``eval.fall_cost=C``
+prices a predicted fall at C J instead of the model's own price (its training ``cost.fall_penalty``
+or a stored choice) for the whole table; run one table per price and compare them on validation.
+The price the table ran under is stored with the margin and hold rule.
 With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin and
 hold rule), so every evaluation with ``eval.margin`` and ``eval.hold`` unset runs it, each model its
 own; otherwise pass it as ``eval.hold=H eval.margin=M``. Writes benchmarks/results/STEM.json
@@ -25,7 +28,7 @@ from omegaconf import open_dict
 import cart.config.store  # noqa: F401
 from cart.errors import ConfigError
 from cart.eval.margin import best_row, margin_table
-from cart.modules.model_io import set_selection
+from cart.modules.model_io import load_model, set_selection
 
 
 def _numbers(option: str, text: str) -> list[float]:
@@ -69,14 +72,17 @@ def main(argv: list[str]) -> dict:
             rows += [{"hold": hold, **row} for row in table]
     best = best_row(rows)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
+    price = cfg.eval.get("fall_cost")  # the price every run used: the override, else the model's own
+    price = float(load_model(ckpt)[0].fall_cost if price is None else price)
+    chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price}
     if store_text == "true":
-        set_selection(ckpt, {"margin": best["margin"], "hold": best["hold"], "chosen_on": "validation",
+        set_selection(ckpt, {**chosen, "chosen_on": "validation",
                              "table": rows, "trials": trials, "by": "benchmarks/selection_rule.py"})
+    override = f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g}"
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
               "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": trials,
-              "chosen": {"hold": best["hold"], "margin": best["margin"]},
-              "override": f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g}", "table": rows}
+              "chosen": chosen, "override": override, "table": rows}
     write_result(stem, result)
     return {k: result[k] for k in ("chosen", "override")}
 

@@ -84,6 +84,14 @@ class FirstToken(torch.nn.Module):
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]
 
 
+def observation_batch_for(card, n: int = 5) -> dict[str, torch.Tensor]:
+    """Random observations of the sizes a model card was trained for (seeded)."""
+    g = torch.Generator().manual_seed(0)
+    return {"rgbd": torch.rand(n, 4, *card.image_size, generator=g),
+            "height_scan": torch.randn(n, card.scan_size, generator=g) * 0.05,
+            "proprio": torch.randn(n, *card.proprio_shape, generator=g)}
+
+
 def last_json(result: subprocess.CompletedProcess) -> dict:
     assert result.returncode == 0, result.stderr[-3000:]
     return json.loads(result.stdout.strip().splitlines()[-1])

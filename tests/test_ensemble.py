@@ -17,15 +17,7 @@ import torch
 from cart.modules.model_io import CheckpointError, load_model, read_checkpoint, save_model, set_selection, \
     write_ensemble
 
-from conftest import ROOT, SMALL, load_benchmark
-
-
-def _batch(card, n: int = 5) -> dict[str, torch.Tensor]:
-    """Observations of the sizes the model was trained for."""
-    g = torch.Generator().manual_seed(0)
-    return {"rgbd": torch.rand(n, 4, *card.image_size, generator=g),
-            "height_scan": torch.randn(n, card.scan_size, generator=g) * 0.05,
-            "proprio": torch.randn(n, *card.proprio_shape, generator=g)}
+from conftest import ROOT, SMALL, load_benchmark, observation_batch_for as _batch
 
 
 @pytest.fixture

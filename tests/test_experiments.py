@@ -12,6 +12,7 @@ import pytest
 from conftest import ROOT, SMALL, compose, last_json, load_benchmark
 
 from cart.errors import ConfigError
+from cart.eval.checkpoints import load_checkpoint
 from cart.experiments.common import pearson
 from cart.experiments.sweep_summary import collect
 
@@ -80,8 +81,10 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     saved = json.loads((tmp_path / "paradox.json").read_text())
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
-    assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None}
-    assert saved["applied_rules"] == {"cart": {"margin": 10.0, "hold": True, "fall_gate": None}}  # no vision_only
+    assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None, "fall_cost": None}
+    own_price = load_checkpoint(trained_checkpoint).fall_cost  # unset: the model's own
+    assert saved["applied_rules"] == {"cart": {"margin": 10.0, "hold": True, "fall_gate": None,  # no vision_only
+                                               "fall_cost": own_price}}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}

@@ -127,6 +127,8 @@ def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
     assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":margin=0.05:hold:gate=0.3")
     cfg.eval.hold = False  # told not to hold: apart from the checkpoint's own rule (unset), which may hold
     assert model_digests(cfg)["cart"].endswith(":margin=0.05:no_hold:gate=0.3")
+    cfg.eval.fall_cost = 20.0  # a decision-time fall price keys CART's trials alone
+    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":gate=0.3:fall_cost=20")
     cfg.eval.methods = ["nominal", "cart", "look_only"]
     cfg.eval.look_commands = {"ice": [0.6, 0.0]}  # look_only's table keys its trials alone
     looked = model_digests(cfg)["look_only"]

@@ -153,7 +153,7 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
         def context(self, batch, mask_exteroception=False):
             return torch.zeros(1, 4)
 
-        def choose(self, context, margin=None, keep=None, gate=None):
+        def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
             a = torch.zeros(1, len(seqs))
             a[0, self.best], a[0, self.held] = -0.03, -0.02
             out = {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -5.0)}

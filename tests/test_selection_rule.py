@@ -58,11 +58,13 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
     assert all(isinstance(r["switch_visits"], int) and r["switch_visits"] >= 0 for r in result["table"])
     assert (result["chosen"]["hold"], result["chosen"]["margin"]) in [(r["hold"], r["margin"]) for r in result["table"]]
     chosen = line["chosen"]
-    assert line["override"] == f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g}"
+    assert chosen["fall_cost"] == load_model(trained_checkpoint)[0].fall_cost  # the price the table ran under
+    assert line["override"] == (f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g} "
+                                f"eval.fall_cost={chosen['fall_cost']:g}")
     assert len(result["model_sha256"]) == 64 and "trials=1" in result["command"] and result["stored"]
     # stored: the model now runs the chosen margin and hold rule wherever eval.margin and eval.hold are unset
     model, card = load_model(ckpt)
-    assert (model.margin, model.hold) == (chosen["margin"], chosen["hold"])
+    assert (model.margin, model.hold, model.fall_cost) == (chosen["margin"], chosen["hold"], chosen["fall_cost"])
     assert card.selection["by"] == "benchmarks/selection_rule.py" and len(card.selection["table"]) == 3
     # validation courses only, each rule's trials in its own resumable directory
     for sub in ("no_hold/margin_0", "no_hold/margin_0.5", "hold/margin_0.5"):

@@ -360,6 +360,10 @@ class EvalConfig:
     # CART leaves that command only where the model predicts it falls with a probability above
     # this (deviate for a foreseen fall, not for small cost gains); null: no gate
     fall_gate: float | None = None
+    # J of a predicted fall in the decision rule (d_k = a_k + fall_cost * (p_k - p_nominal),
+    # cart.modules.selection); null: the model's own (cost.fall_penalty when it was trained, or the
+    # one a selection_rule.py run stored with its margin)
+    fall_cost: float | None = None
     # look_only's command per look of the ground under the base ({look: [alpha, dh]}; a look not
     # listed gets the nominal), e.g. each natural surface's best command measured on validation courses.
     # Any, not a typed dict: OmegaConf cannot merge a command-line mapping into a typed dict that is

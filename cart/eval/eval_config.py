@@ -106,6 +106,9 @@ def validate_eval(cfg: DictConfig) -> None:
         raise ConfigError(f"eval.margin={cfg.eval.margin}: must be >= 0 (J units) or null (the checkpoint's)")
     if cfg.eval.fall_gate is not None and not 0.0 <= cfg.eval.fall_gate < 1.0:
         raise ConfigError(f"eval.fall_gate={cfg.eval.fall_gate}: must be a probability in [0, 1) or null (no gate)")
+    if cfg.eval.get("fall_cost") is not None and cfg.eval.fall_cost < 0:
+        raise ConfigError(f"eval.fall_cost={cfg.eval.fall_cost}: must be >= 0 (J of a predicted fall) "
+                          "or null (the model's own)")
     look_commands(cfg.eval, cfg.eval.methods)
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")

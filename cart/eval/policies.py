@@ -149,13 +149,14 @@ class CartPolicy:
     protects the command applied now (the constant candidate holding it) instead of the nominal:
     a new command must promise more than the margin over keeping the current one. With
     ``fall_gate`` it leaves that command only where the model predicts it falls with a higher
-    probability than the gate.
+    probability than the gate. ``fall_cost`` (J) prices a predicted fall; None: the model's own.
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
-                 hold: bool | None = None, fall_gate: float | None = None) -> None:
+                 hold: bool | None = None, fall_gate: float | None = None, fall_cost: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
+        self.fall_cost = fall_cost  # None: the model's own
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
         self.hold = model.hold if hold is None else hold  # None: the rule its margin was chosen under
         self.fall_gate = fall_gate
@@ -177,7 +178,8 @@ class CartPolicy:
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            chosen, outputs = self.model.choose(context, self.margin, self._kept(episode), self.fall_gate)
+            chosen, outputs = self.model.choose(context, self.margin, self._kept(episode), self.fall_gate,
+                                                self.fall_cost)
             k = int(chosen[0])
             self.last_outputs = outputs
             self.last_scores = outputs["score"][0].cpu().numpy()
@@ -210,18 +212,19 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 
 
 def selection_rule(eval_cfg) -> dict:
-    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate), as make_policy takes it."""
+    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost), as make_policy takes it."""
     margin, gate = eval_cfg.margin, eval_cfg.fall_gate
-    hold = eval_cfg.get("hold")
+    hold, price = eval_cfg.get("hold"), eval_cfg.get("fall_cost")
     return {"margin": None if margin is None else float(margin), "hold": None if hold is None else bool(hold),
-            "fall_gate": None if gate is None else float(gate)}
+            "fall_gate": None if gate is None else float(gate), "fall_cost": None if price is None else float(price)}
 
 
 def applied_rule(model: CARTModule, eval_cfg) -> dict:
-    """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin and hold."""
+    """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin, hold and fall cost."""
     rule = selection_rule(eval_cfg)
     return {"margin": model.margin if rule["margin"] is None else rule["margin"],
-            "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"]}
+            "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"],
+            "fall_cost": model.fall_cost if rule["fall_cost"] is None else rule["fall_cost"]}
 
 
 LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
@@ -249,7 +252,7 @@ def look_commands(eval_cfg, methods=()) -> dict[str, tuple[float, float]] | None
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
                 margin: float | None = None, hold: bool | None = None, fall_gate: float | None = None,
-                look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
+                fall_cost: float | None = None, look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -267,6 +270,6 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
     if name in MODEL_BASED:
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
-        return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate)
+        return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate, fall_cost=fall_cost)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

@@ -101,13 +101,16 @@ class CARTModule(L.LightningModule):
         return self.choose(context, margin)[0]
 
     def choose(self, context: torch.Tensor, margin: float | None = None, keep: torch.Tensor | None = None,
-               gate: float | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+               gate: float | None = None, fall_cost: float | None = None
+               ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """:meth:`decide` and the per-candidate outputs it decided from (:meth:`predict`);
         ``keep``: the candidate the margin protects per sample (default: the nominal); ``gate``:
-        the fall probability of it above which the rule may leave it (default: no gate)."""
+        the fall probability of it above which the rule may leave it (default: no gate);
+        ``fall_cost``: J of a predicted fall (default: the model's own)."""
         out = self.predict(context)
         margin = self.margin if margin is None else margin
-        return select(out, self.nominal_index, margin, self.fall_cost, keep, gate), out
+        fall_cost = self.fall_cost if fall_cost is None else fall_cost
+        return select(out, self.nominal_index, margin, fall_cost, keep, gate), out
 
     # -- training ---------------------------------------------------------------------
     def _loss(self, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -69,11 +69,13 @@ class ModelEnsemble(nn.Module):
         return self.score(self.context(batch, mask_exteroception))
 
     def choose(self, context: torch.Tensor, margin: float | None = None, keep: torch.Tensor | None = None,
-               gate: float | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+               gate: float | None = None, fall_cost: float | None = None
+               ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """As :meth:`CARTModule.choose`, on the members' mean outputs."""
         out = self.predict(context)
         margin = self.margin if margin is None else margin
-        return select(out, self.nominal_index, margin, self.fall_cost, keep, gate), out
+        fall_cost = self.fall_cost if fall_cost is None else fall_cost
+        return select(out, self.nominal_index, margin, fall_cost, keep, gate), out
 
     def decide(self, context: torch.Tensor, margin: float | None = None) -> torch.Tensor:
         return self.choose(context, margin)[0]

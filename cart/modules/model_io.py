@@ -246,7 +246,7 @@ def load_model(path: str | Path) -> tuple[CARTModule | ModelEnsemble, ModelCard]
 
 
 def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path: str | Path) -> None:
-    """The stored margin and hold rule, checked, onto ``model``."""
+    """The stored margin, hold rule and (where one was chosen) fall cost, checked, onto ``model``."""
     margin = selection.get("margin", 0.0)
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or margin < 0:
         raise CheckpointError(f"ckpt: {path}: card.selection.margin={margin!r} must be a number >= 0")
@@ -255,6 +255,11 @@ def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path
     if not isinstance(hold, bool):
         raise CheckpointError(f"ckpt: {path}: card.selection.hold={hold!r} must be true or false")
     model.hold = hold
+    if "fall_cost" in selection:  # a price chosen with the margin; else the one it was trained with
+        price = selection["fall_cost"]
+        if isinstance(price, bool) or not isinstance(price, (int, float)) or price < 0:
+            raise CheckpointError(f"ckpt: {path}: card.selection.fall_cost={price!r} must be a number >= 0")
+        model.fall_cost = float(price)
 
 
 # -- ensembles ------------------------------------------------------------------------------------
