@@ -124,3 +124,33 @@ def test_an_ensemble_drives_closed_loop_validation_courses(tmp_path, monkeypatch
     assert load_model(ens)[1].selection["by"] == "benchmarks/selection_rule.py"
     rows = (tmp_path / "trials" / "no_hold" / "margin_0" / "trials.jsonl").read_text().splitlines()
     assert len(rows) == 1 and '"method": "cart"' in rows[0]
+
+
+def test_the_vision_part_of_the_joint_context_is_each_members_ct(tmp_path, two_models):
+    write_ensemble(tmp_path / "ens.json", list(two_models))
+    ensemble, card = load_model(tmp_path / "ens.json")
+    members = [load_model(p)[0] for p in two_models]
+    width = members[0].context_dim
+    assert members[0].vision_dims and len(members[0].vision_dims) < width  # c_t, then z_p
+    assert ensemble.vision_dims == members[0].vision_dims + [width + i for i in members[1].vision_dims]
+    batch = _batch(card)
+    with torch.no_grad():
+        joint = ensemble.context(batch)[:, ensemble.vision_dims]
+        own = torch.cat([m.context(batch)[:, m.vision_dims] for m in members], dim=-1)
+    torch.testing.assert_close(joint, own)
+
+
+def test_the_paradox_study_takes_an_ensemble_for_cart(tmp_path, two_models):
+    ens = tmp_path / "ens.json"
+    write_ensemble(ens, list(two_models))
+    course = ["terrain.start_length=0.6", "terrain.tile_length_range=[1.0,1.0]", "terrain.num_tiles=3"]
+    run = subprocess.run([sys.executable, "-m", "cart.experiments.snow_grass", *SMALL,
+                          f"hydra.run.dir={tmp_path / 'out'}", f"ckpt={ens}", *course,
+                          "study.calibration_runs=1", "study.calibration_decisions=8",
+                          "study.traversals=1", "study.traversal_decisions=12", "study.compare_trials=1",
+                          f"study.results_json={tmp_path / 'paradox.json'}", "study.methods=[nominal,cart]"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stderr[-2000:]
+    saved = json.loads((tmp_path / "paradox.json").read_text())
+    assert set(saved["methods"]) == {"nominal", "cart"} and saved["paired"]["cart_vs_nominal"]["courses"] == 1
+    assert set(saved["agreement"]) == {"full", "vision"}  # the vision-only centroids: the members' c_t

@@ -206,7 +206,7 @@ def validate(cfg: DictConfig, out: Path) -> None:
     s = cfg.study
     if not cfg.ckpt:
         raise ConfigError("ckpt: required (a CART model.pt, e.g. from python train.py experiment=anymal_snow_grass)")
-    if load_checkpoint(cfg.ckpt, cfg).fusion is None:
+    if not load_checkpoint(cfg.ckpt, cfg).vision_dims:
         raise ConfigError(f"ckpt: {cfg.ckpt} has no exteroceptive encoders; the study compares vision and proprio")
     if s.calibration_runs < 1 or s.traversals < 1 or s.compare_trials < 0:
         raise ConfigError("study.calibration_runs and study.traversals must be >= 1, study.compare_trials >= 0")
@@ -234,14 +234,14 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
 
     s = cfg.study
     classes = natural_classes(cfg)
-    vis_dim = load_checkpoint(cfg.ckpt, cfg).fusion.out_dim
+    vision = load_checkpoint(cfg.ckpt, cfg).vision_dims  # c_t's place in the context (each member's, in an ensemble)
     base = int(s.seed_offset)
     jobs = [(cfg, c, base + k, int(s.calibration_decisions), out) for c in classes for k in range(s.calibration_runs)]
     jobs += [(cfg, "paradox", base + 1000 + k, int(s.traversal_decisions), out) for k in range(s.traversals)]
     runs = parallel_map(_drive, jobs, int(s.workers), "calibration and traversal runs", progress)
     calib = [r for run in runs[:-int(s.traversals)] for r in run if r["physical"] == r["course"]]
     centroids = {}
-    for part, sl in (("full", slice(None)), ("vision", slice(0, vis_dim))):
+    for part, sl in (("full", slice(None)), ("vision", vision)):
         centroids[part] = {c: np.mean([r["context"][sl] for r in calib if r["physical"] == c], axis=0)
                            for c in classes if any(r["physical"] == c for r in calib)}
     if len(centroids["full"]) < 2:
@@ -251,7 +251,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     latencies: dict[str, list[float]] = {"full": [], "vision": []}
     for rows in traversals:
         x = np.array([r["context"] for r in rows])
-        for part, sl in (("full", slice(None)), ("vision", slice(0, vis_dim))):
+        for part, sl in (("full", slice(None)), ("vision", vision)):
             for r, a in zip(rows, nearest(x[:, sl], centroids[part]), strict=True):
                 r[f"assign_{part}"] = a
         for r in rows:

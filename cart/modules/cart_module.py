@@ -84,6 +84,11 @@ class CARTModule(L.LightningModule):
         """Scores [B, K] of every library sequence (higher is better)."""
         return self.score(self.context(batch, mask_exteroception))
 
+    @property
+    def vision_dims(self) -> list[int]:
+        """Where c_t lies in S_hat = [c_t; z_p] (empty without exteroception)."""
+        return [] if self.fusion is None else list(range(self.fusion.out_dim))
+
     def score(self, context: torch.Tensor) -> torch.Tensor:
         """Ranking scores [B, K] of every library sequence given contexts S_hat [B, context_dim]."""
         return self.predict(context)["score"]

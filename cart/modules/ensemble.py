@@ -46,6 +46,15 @@ class ModelEnsemble(nn.Module):
     def device(self) -> torch.device:
         return self.sequences.device
 
+    @property
+    def vision_dims(self) -> list[int]:
+        """Where each member's c_t lies in the joint context (the paradox study's vision-only centroids)."""
+        dims, offset = [], 0
+        for member, width in zip(self.members, self.context_dims, strict=True):
+            dims += [offset + i for i in member.vision_dims]
+            offset += width
+        return dims
+
     def context(self, batch: dict[str, torch.Tensor], mask_exteroception: torch.Tensor | bool | None = None
                 ) -> torch.Tensor:
         """The members' contexts S_hat, concatenated [B, sum of their widths]."""
