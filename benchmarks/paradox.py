@@ -85,6 +85,16 @@ def pooled(directions: dict) -> dict:
             "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")}}
 
 
+def study_command(stem: str, terrain: str, overrides: list[str], out: Path) -> list[str]:
+    """The study run for one course. Its run directory names the result and the course, so two
+    paradox.py runs started in the same second (Hydra's default names a directory by the second)
+    never write their trials and figures into one directory; a ``hydra.run.dir=`` override wins."""
+    run_dir = [] if any(o.startswith("hydra.run.dir=") for o in overrides) else \
+        [f"hydra.run.dir=outputs/experiments/snow_grass/${{now:%Y-%m-%d_%H-%M-%S}}_{stem}_{terrain}"]
+    return [sys.executable, "-m", "cart.experiments.snow_grass", f"terrain={terrain}", *run_dir, *overrides,
+            f"study.results_json={out}"]
+
+
 def look_table(stem: str) -> str:
     """The ``eval.look_commands`` override from result file ``stem``: each natural surface's best command."""
     path = RESULTS / f"{check_stem('look_table=', stem)}.json"
@@ -116,8 +126,7 @@ def main(argv: list[str]) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         for terrain in courses.split(","):
             out = Path(tmp) / f"{terrain}.json"
-            study = subprocess.run([sys.executable, "-m", "cart.experiments.snow_grass", f"terrain={terrain}",
-                                    *overrides, f"study.results_json={out}"], cwd=ROOT)
+            study = subprocess.run(study_command(stem, terrain, overrides, out), cwd=ROOT)
             if study.returncode != 0:
                 sys.exit(study.returncode)
             directions[terrain] = {"direction": DIRECTIONS[terrain], **json.loads(out.read_text())}

@@ -288,3 +288,14 @@ def test_constant_commands_benchmark_refuses_a_malformed_scenario_in_one_line():
     assert run.returncode != 0
     assert run.stderr.strip().splitlines()[-1] == ("error: --scenarios: 'grass_ice:grass' is not course:look/feel "
                                                    "(e.g. grass_ice:grass/ice)")
+
+
+def test_each_paradox_study_gets_a_run_directory_of_its_own(tmp_path):
+    bench = load_benchmark("paradox")
+    first = bench.study_command("paradox_a", "grass_powder", ["study.compare_trials=1"], tmp_path / "a.json")
+    second = bench.study_command("paradox_b", "grass_powder", ["study.compare_trials=1"], tmp_path / "b.json")
+    dirs = [next(a for a in cmd if a.startswith("hydra.run.dir=")) for cmd in (first, second)]
+    assert dirs[0] != dirs[1] and dirs[0].endswith("_paradox_a_grass_powder")  # same second, other directory
+    assert "terrain=grass_powder" in first and first[-1] == f"study.results_json={tmp_path / 'a.json'}"
+    mine = bench.study_command("p", "powder_grass", ["hydra.run.dir=/x"], tmp_path / "c.json")
+    assert [a for a in mine if a.startswith("hydra.run.dir=")] == ["hydra.run.dir=/x"]  # the user's wins
