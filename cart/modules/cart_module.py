@@ -17,7 +17,7 @@ from torch import nn
 from cart.modules.encoder_base import Encoder
 from cart.modules.losses import LOSSES, STANDARDISE, fall_loss, gain_loss, rollout_loss
 from cart.modules.ranking import selection_metrics
-from cart.modules.selection import select
+from cart.modules.selection import apply_rule, select
 
 LOSS_KEYS = ("kind", "temperature", "margin", "standardise", "fall_weight", "gain_weight", "gain_scale")
 
@@ -113,9 +113,7 @@ class CARTModule(L.LightningModule):
         the fall probability of it above which the rule may leave it (default: no gate);
         ``fall_cost``: J of a predicted fall (default: the model's own)."""
         out = self.predict(context)
-        margin = self.margin if margin is None else margin
-        fall_cost = self.fall_cost if fall_cost is None else fall_cost
-        return select(out, self.nominal_index, margin, fall_cost, keep, gate), out
+        return apply_rule(self, out, margin, keep, gate, fall_cost), out
 
     # -- training ---------------------------------------------------------------------
     def _loss(self, out: dict[str, torch.Tensor], batch: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -18,7 +18,7 @@ import torch
 from torch import nn
 
 from cart.modules.cart_module import CARTModule
-from cart.modules.selection import select
+from cart.modules.selection import apply_rule
 
 
 class ModelEnsemble(nn.Module):
@@ -82,9 +82,7 @@ class ModelEnsemble(nn.Module):
                ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """As :meth:`CARTModule.choose`, on the members' mean outputs."""
         out = self.predict(context)
-        margin = self.margin if margin is None else margin
-        fall_cost = self.fall_cost if fall_cost is None else fall_cost
-        return select(out, self.nominal_index, margin, fall_cost, keep, gate), out
+        return apply_rule(self, out, margin, keep, gate, fall_cost), out
 
     def decide(self, context: torch.Tensor, margin: float | None = None) -> torch.Tensor:
         return self.choose(context, margin)[0]

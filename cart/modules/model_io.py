@@ -247,19 +247,18 @@ def load_model(path: str | Path) -> tuple[CARTModule | ModelEnsemble, ModelCard]
 
 def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path: str | Path) -> None:
     """The stored margin, hold rule and (where one was chosen) fall cost, checked, onto ``model``."""
-    margin = selection.get("margin", 0.0)
-    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or margin < 0:
-        raise CheckpointError(f"ckpt: {path}: card.selection.margin={margin!r} must be a number >= 0")
-    model.margin = float(margin)
+    def non_negative(key: str, value) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
+            raise CheckpointError(f"ckpt: {path}: card.selection.{key}={value!r} must be a number >= 0")
+        return float(value)
+
+    model.margin = non_negative("margin", selection.get("margin", 0.0))
     hold = selection.get("hold", False)
     if not isinstance(hold, bool):
         raise CheckpointError(f"ckpt: {path}: card.selection.hold={hold!r} must be true or false")
     model.hold = hold
     if "fall_cost" in selection:  # a price chosen with the margin; else the one it was trained with
-        price = selection["fall_cost"]
-        if isinstance(price, bool) or not isinstance(price, (int, float)) or price < 0:
-            raise CheckpointError(f"ckpt: {path}: card.selection.fall_cost={price!r} must be a number >= 0")
-        model.fall_cost = float(price)
+        model.fall_cost = non_negative("fall_cost", selection["fall_cost"])
 
 
 # -- ensembles ------------------------------------------------------------------------------------

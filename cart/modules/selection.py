@@ -26,6 +26,13 @@ def expected_difference(advantage: torch.Tensor, fall_prob: torch.Tensor, nomina
     return advantage + fall_cost * (fall_prob - fall_prob[:, nominal:nominal + 1])
 
 
+def apply_rule(model, out: dict[str, torch.Tensor], margin: float | None, keep: torch.Tensor | None,
+               gate: float | None, fall_cost: float | None) -> torch.Tensor:
+    """:func:`select` with ``model``'s own margin and fall cost wherever they are not given (None)."""
+    return select(out, model.nominal_index, model.margin if margin is None else margin,
+                  model.fall_cost if fall_cost is None else fall_cost, keep, gate)
+
+
 def select(outputs: dict[str, torch.Tensor], nominal: int, margin: float = 0.0, fall_cost: float = 0.0,
            keep: torch.Tensor | None = None, gate: float | None = None) -> torch.Tensor:
     """Chosen candidate per sample [B] from ``outputs`` (``score``; with heads also
