@@ -15,6 +15,7 @@ from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.experiments.common import pearson
 from cart.experiments.sweep_summary import collect
+from cart.tss import build_library
 
 
 def study(name: str, tmp_path, *overrides: str) -> subprocess.CompletedProcess:
@@ -213,6 +214,19 @@ def test_the_go2_paradox_experiment_sets_the_world_of_training_and_of_the_study(
         assert cfg.controller._target_.endswith("OnnxPolicyController")
     assert (train.terrain.name, study.terrain.name) == ("paradox_train", "grass_rubble")
     assert compose("studies/snow_grass").robot.name == "anymal"
+
+
+def test_the_long_horizon_powder_experiment_trains_and_studies_one_library():
+    """experiment=go2_powder_long: the matched two-feel ground and 4-decision sequences, in the
+    training config and in the study's, so its model loads there; a go2_powder model does not."""
+    train = compose("train", "experiment=go2_powder_long")
+    study = compose("studies/snow_grass", "experiment=go2_powder_long", "terrain=grass_powder")
+    assert (train.terrain.name, train.terrain.paradox_rate) == ("paradox_train_grass_powder", 0.4)
+    assert {(s.visual, s.physical) for s in train.terrain.surfaces} == {("grass", "grass"), ("powder", "powder")}
+    assert train.tss.seq_len == study.tss.seq_len == 4 and train.robot.name == "go2_mjcf"
+    long_hash = build_library(train.tss).content_hash
+    assert build_library(study.tss).content_hash == long_hash
+    assert build_library(compose("train", "experiment=go2_powder").tss).content_hash != long_hash
 
 
 def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
