@@ -7,14 +7,18 @@ applied now instead of the nominal). Each (hold, margin) drives ``trials`` valid
 prices a predicted fall at C J instead of the model's own price (its training ``cost.fall_penalty``
 or a stored choice) for the whole table; run one table per price and compare them on validation.
 The price the table ran under is stored with the margin and hold rule.
-With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin and
-hold rule), so every evaluation with ``eval.margin`` and ``eval.hold`` unset runs it, each model its
-own; otherwise pass it as ``eval.hold=H eval.margin=M``. Writes benchmarks/results/STEM.json
+``speedups=1,2,3`` adds the speed-up delay (``eval.speedup_after``: decisions in a row a faster
+command must be chosen before it applies) as a third dimension of the table; 1 (the default) is
+the paper's rule, at once.
+With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin,
+hold rule, price and delay), so every evaluation with ``eval.margin``, ``eval.hold`` and
+``eval.speedup_after`` unset runs it, each model its own; otherwise pass it as the ``override`` the
+result names. Writes benchmarks/results/STEM.json
 (default selection_rule; ``model_sha256`` is the file as scored, before any store); the trials
 stay in ``out=DIR`` (resumable).
 
     python benchmarks/selection_rule.py ckpt=PATH [experiment=NAME ...evaluation overrides] [result=STEM]
-        [margins=0,0.02,0.05,0.1] [trials=30] [store=false] [out=DIR]
+        [margins=0,0.02,0.05,0.1] [speedups=1] [trials=30] [store=false] [out=DIR]
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ def _numbers(option: str, text: str) -> list[float]:
 def main(argv: list[str]) -> dict:
     stem, rest = split_arg(argv, "result", "selection_rule")
     margins_text, rest = split_arg(rest, "margins", "0,0.02,0.05,0.1")
+    speedups_text, rest = split_arg(rest, "speedups", "1")
     trials_text, rest = split_arg(rest, "trials", "30")
     ckpt_text, rest = split_arg(rest, "ckpt", "")
     store_text, rest = split_arg(rest, "store", "false")
@@ -56,29 +61,40 @@ def main(argv: list[str]) -> dict:
         raise ConfigError(f"margins={margins_text}: every margin must be >= 0 (J units)")
     if not trials_text.isdigit() or int(trials_text) < 1:
         raise ConfigError(f"trials={trials_text}: a whole number of validation courses >= 1")
+    speedups = _numbers("speedups", speedups_text)
+    if any(k < 1 or k != int(k) for k in speedups):
+        raise ConfigError(f"speedups={speedups_text}: whole numbers of decisions >= 1 (1: a faster command at once)")
     trials = int(trials_text)
     ckpt = Path(ckpt_text)
     if not ckpt_text or not ckpt.is_file():
         raise ConfigError(f"ckpt={ckpt_text}: no model file there (a train.py run's model.pt)")
     cfg = evaluation_config(overrides)
+    if cfg.eval.get("speedup_after") is not None:
+        raise ConfigError("eval.speedup_after: selection_rule.py tables the delay itself; give speedups=K[,K...]")
+    own = load_model(ckpt)[0]
     rows = []
-    for hold in (False, True):
-        run_cfg = cfg.copy()
-        with open_dict(run_cfg):
-            run_cfg.eval.hold = hold
-        candidates = [m for m in margins if not (hold and m == 0)]
-        if candidates:
-            table = margin_table(run_cfg, ckpt, candidates, trials, out / ("hold" if hold else "no_hold"))
-            rows += [{"hold": hold, **row} for row in table]
+    for after in (int(k) for k in speedups):
+        for hold in (False, True):
+            run_cfg = cfg.copy()
+            with open_dict(run_cfg):
+                # the model's own delay unset, as a plain evaluation runs it: one trial key for both
+                run_cfg.eval.hold, run_cfg.eval.speedup_after = hold, None if after == own.speedup_after else after
+            candidates = [m for m in margins if not (hold and m == 0)]
+            if candidates:  # delay 1 keeps the layout of the tables before the delay existed (resumable)
+                where = out / (f"speedup_{after}" if after > 1 else "") / ("hold" if hold else "no_hold")
+                table = margin_table(run_cfg, ckpt, candidates, trials, where)
+                rows += [{"hold": hold, "speedup_after": after, **row} for row in table]
     best = best_row(rows)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
     price = cfg.eval.get("fall_cost")  # the price every run used: the override, else the model's own
-    price = float(load_model(ckpt)[0].fall_cost if price is None else price)
-    chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price}
+    price = float(own.fall_cost if price is None else price)
+    chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price,
+              "speedup_after": best["speedup_after"]}
     if store_text == "true":
         set_selection(ckpt, {**chosen, "chosen_on": "validation",
                              "table": rows, "trials": trials, "by": "benchmarks/selection_rule.py"})
-    override = f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g}"
+    override = (f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g} "
+                f"eval.speedup_after={best['speedup_after']}")
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
               "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": trials,

@@ -82,10 +82,11 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     saved = json.loads((tmp_path / "paradox.json").read_text())
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
-    assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None, "fall_cost": None}
+    assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None, "fall_cost": None,
+                                       "speedup_after": None}
     own_price = load_checkpoint(trained_checkpoint).fall_cost  # unset: the model's own
     assert saved["applied_rules"] == {"cart": {"margin": 10.0, "hold": True, "fall_gate": None,  # no vision_only
-                                               "fall_cost": own_price}}
+                                               "fall_cost": own_price, "speedup_after": 1}}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}
@@ -94,6 +95,9 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
         assert {"time", "slip", "slip_per_m", "fell", "angular_rate_var"} <= set(metrics)
     assert saved["paired"]["cart_vs_nominal"]["courses"] == 1  # the same held-out course, paired by seed
     assert saved["paired"]["cart_vs_look_only"]["courses"] == 1
+    pairs = saved["paired"]["cart_vs_nominal"]["fall_pairs"]  # falls course by course, as the JSON records them
+    assert pairs["both"] + pairs["only_a"] == saved["paired"]["cart_vs_nominal"]["falls"][0]
+    assert pairs["both"] + pairs["only_b"] == saved["paired"]["cart_vs_nominal"]["falls"][1]
     trials = (tmp_path / "out" / "trials.csv").read_text().splitlines()
     assert trials[0].startswith("method,seed,") and len(trials) == 1 + 4  # one row per method's trial
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())

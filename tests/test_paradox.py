@@ -126,10 +126,22 @@ def test_paired_against_pairs_courses_by_seed_and_times_only_courses_both_crosse
                  "vision_only": [trial(3, 25.0, 4.0), trial(1, 15.0, 2.0), trial(2, 20.0, 2.0)]}
     out = paradox.paired_against(by_method, "cart", "vision_only", np.random.default_rng(0), n_boot=200)
     assert out["courses"] == 3 and out["time_courses"] == 2 and out["falls"] == [1, 0]
+    assert out["fall_pairs"] == {"both": 0, "only_a": 1, "only_b": 0, "sign_p": 1.0}
     assert out["time_ratio"] == pytest.approx((10 + 20) / (15 + 25))  # course 2 not crossed by cart: left out
     assert out["slip_ratio"] == pytest.approx((1 + 3 + 2) / (2 + 2 + 4))
     lo, hi = out["time_ratio_ci95"]
     assert lo <= out["time_ratio"] <= hi
+
+
+def test_fall_discordance_counts_courses_and_gives_the_exact_sign_test():
+    a = [True] * 15 + [False] * 6 + [True] + [False] * 38  # 15 courses only a fell, 6 only b, 1 both
+    b = [False] * 15 + [True] * 6 + [True] + [False] * 38
+    out = paradox.fall_discordance(a, b)
+    assert (out["both"], out["only_a"], out["only_b"]) == (1, 15, 6)
+    # 2 * P(X <= 6), X ~ Binomial(21, 1/2): 2 * 82160 / 2**21 = 0.078
+    assert out["sign_p"] == pytest.approx(2 * 82160 / 2 ** 21)
+    assert paradox.fall_discordance([True, False], [True, False])["sign_p"] == 1.0  # no discordant course
+    assert paradox.fall_discordance([True] * 3, [False] * 3)["sign_p"] == pytest.approx(0.25)
 
 
 def test_expected_cost_table_and_contrasts_on_a_hand_example():

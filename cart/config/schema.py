@@ -364,6 +364,11 @@ class EvalConfig:
     # cart.modules.selection); null: the model's own (cost.fall_penalty when it was trained, or the
     # one a selection_rule.py run stored with its margin)
     fall_cost: float | None = None
+    # decisions in a row on which CART must choose a faster command (higher alpha) than the one it
+    # applies now before it applies it; slowing down is immediate (a short burst of speed on ground
+    # that feels unsafe is where falls happen); 1: at once, the paper's rule; null: the model's own
+    # (1 unless a selection_rule.py run stored another with its margin)
+    speedup_after: int | None = None
     # look_only's command per look of the ground under the base ({look: [alpha, dh]}; a look not
     # listed gets the nominal), e.g. each natural surface's best command measured on validation courses.
     # Any, not a typed dict: OmegaConf cannot merge a command-line mapping into a typed dict that is

@@ -109,6 +109,10 @@ def validate_eval(cfg: DictConfig) -> None:
     if cfg.eval.get("fall_cost") is not None and cfg.eval.fall_cost < 0:
         raise ConfigError(f"eval.fall_cost={cfg.eval.fall_cost}: must be >= 0 (J of a predicted fall) "
                           "or null (the model's own)")
+    after = cfg.eval.get("speedup_after")
+    if after is not None and (isinstance(after, bool) or not isinstance(after, int) or after < 1):
+        raise ConfigError(f"eval.speedup_after={after}: must be a whole number of decisions >= 1 "
+                          "(1: a faster command applies at once) or null (the model's own)")
     look_commands(cfg.eval, cfg.eval.methods)
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")

@@ -10,6 +10,7 @@ A trial row (``cart.eval.closed_loop.run_trial``) carries, per decision, the com
 from __future__ import annotations
 
 from collections import Counter
+from math import comb
 
 import numpy as np
 
@@ -130,7 +131,8 @@ def paired_against(by_method: dict[str, list[dict]], method: str, baseline: str,
                    n_boot: int = 1000) -> dict:
     """``method`` against ``baseline`` course by course (rows paired by ``seed``: the same course):
     time ratio on the courses both crossed, slip ratio (metres slid over the course, all courses)
-    and slip-per-second ratio, each with a paired 95 % bootstrap CI, and the falls of each."""
+    and slip-per-second ratio, each with a paired 95 % bootstrap CI, the falls of each, and the
+    falls course by course (:func:`fall_discordance`)."""
     mine = {int(r["seed"]): r for r in by_method[method]}
     theirs = {int(r["seed"]): r for r in by_method[baseline]}
     seeds = sorted(set(mine) & set(theirs))
@@ -151,7 +153,21 @@ def paired_against(by_method: dict[str, list[dict]], method: str, baseline: str,
         value, lo, hi = paired_bootstrap(a, b, mean_ratio, rng, n_boot)
         out[name], out[f"{name}_ci95"] = value, [lo, hi]
     out["falls"] = [int(sum(bool(mine[k]["fell"]) for k in seeds)), int(sum(bool(theirs[k]["fell"]) for k in seeds))]
+    out["fall_pairs"] = fall_discordance([bool(mine[k]["fell"]) for k in seeds],
+                                         [bool(theirs[k]["fell"]) for k in seeds])
     return out
+
+
+def fall_discordance(a: list[bool], b: list[bool]) -> dict:
+    """Falls of two methods on the same courses: on how many both fell, only ``a``, only ``b``,
+    and the exact two-sided sign test on the discordant courses (McNemar's exact test): the
+    chance of a split at least this uneven if either method were as likely to be the one that fell."""
+    both = sum(x and y for x, y in zip(a, b, strict=True))
+    only_a = sum(x and not y for x, y in zip(a, b, strict=True))
+    only_b = sum(y and not x for x, y in zip(a, b, strict=True))
+    n = only_a + only_b
+    tail = sum(comb(n, i) for i in range(min(only_a, only_b) + 1)) / 2 ** n if n else 0.5
+    return {"both": both, "only_a": only_a, "only_b": only_b, "sign_p": min(1.0, 2 * tail)}
 
 
 def constant_commands(sequences: np.ndarray) -> dict[Command, int]:

@@ -150,37 +150,56 @@ class CartPolicy:
     a new command must promise more than the margin over keeping the current one. With
     ``fall_gate`` it leaves that command only where the model predicts it falls with a higher
     probability than the gate. ``fall_cost`` (J) prices a predicted fall; None: the model's own.
+    With ``speedup_after`` = n > 1 a command faster (higher alpha) than the one applied now is
+    applied only once the model has chosen a faster one on n decisions in a row; until then the
+    command applied now is kept. Slowing down is immediate. None: the model's own (1: at once).
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
-                 hold: bool | None = None, fall_gate: float | None = None, fall_cost: float | None = None) -> None:
+                 hold: bool | None = None, fall_gate: float | None = None, fall_cost: float | None = None,
+                 speedup_after: int | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.fall_cost = fall_cost  # None: the model's own
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
         self.hold = model.hold if hold is None else hold  # None: the rule its margin was chosen under
         self.fall_gate = fall_gate
+        self.speedup_after = model.speedup_after if speedup_after is None else int(speedup_after)
         self.last_scores: np.ndarray | None = None
         self.last_context: np.ndarray | None = None
         self.last_outputs: dict[str, torch.Tensor] | None = None  # the model's per-candidate outputs it decided from
         self._episode: Situation | None = None
         self._current = model.nominal_index  # the constant candidate of the command applied now
+        self._faster = 0  # decisions in a row on which the model chose a faster command than that
 
-    def _kept(self, episode: Situation) -> torch.Tensor | None:
-        if not self.hold:
-            return None
+    def _start(self, episode: Situation) -> None:
         if episode is not self._episode:  # a new episode starts from the nominal command
-            self._episode, self._current = episode, self.model.nominal_index
-        return torch.tensor([self._current], device=self.model.device)
+            self._episode, self._current, self._faster = episode, self.model.nominal_index, 0
+
+    def _kept(self) -> torch.Tensor | None:
+        return torch.tensor([self._current], device=self.model.device) if self.hold else None
+
+    def _delayed(self, k: int) -> int:
+        """``k``, or the command applied now while a faster one has been chosen on fewer than
+        ``speedup_after`` decisions in a row."""
+        if self.speedup_after == 1:
+            return k
+        faster = float(self.model.sequences[k, 0, 0]) > float(self.model.sequences[self._current, 0, 0]) + 1e-6
+        self._faster = self._faster + 1 if faster else 0
+        if faster and self._faster < self.speedup_after:
+            return self._current
+        self._faster = 0
+        return k
 
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
+        self._start(episode)
         obs = episode.observe()
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            chosen, outputs = self.model.choose(context, self.margin, self._kept(episode), self.fall_gate,
+            chosen, outputs = self.model.choose(context, self.margin, self._kept(), self.fall_gate,
                                                 self.fall_cost)
-            k = int(chosen[0])
+            k = self._delayed(int(chosen[0]))
             self.last_outputs = outputs
             self.last_scores = outputs["score"][0].cpu().numpy()
             self.last_context = context[0].cpu().numpy()
@@ -189,7 +208,7 @@ class CartPolicy:
                 normal, masked = (other, context) if blind else (context, other)
                 self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy()))
         alpha, dh = self.model.sequences[k, 0].tolist()
-        if self.hold:
+        if self.hold or self.speedup_after > 1:  # both compare with the command applied now
             self._current = constant_candidate(self.model.sequences, alpha, dh)
         return float(alpha), float(dh), k
 
@@ -212,19 +231,23 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 
 
 def selection_rule(eval_cfg) -> dict:
-    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost), as make_policy takes it."""
+    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost, speedup_after),
+    as make_policy takes it."""
     margin, gate = eval_cfg.margin, eval_cfg.fall_gate
-    hold, price = eval_cfg.get("hold"), eval_cfg.get("fall_cost")
+    hold, price, after = eval_cfg.get("hold"), eval_cfg.get("fall_cost"), eval_cfg.get("speedup_after")
     return {"margin": None if margin is None else float(margin), "hold": None if hold is None else bool(hold),
-            "fall_gate": None if gate is None else float(gate), "fall_cost": None if price is None else float(price)}
+            "fall_gate": None if gate is None else float(gate), "fall_cost": None if price is None else float(price),
+            "speedup_after": None if after is None else int(after)}
 
 
 def applied_rule(model: CARTModule, eval_cfg) -> dict:
-    """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin, hold and fall cost."""
+    """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin, hold,
+    fall cost and speed-up delay."""
     rule = selection_rule(eval_cfg)
     return {"margin": model.margin if rule["margin"] is None else rule["margin"],
             "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"],
-            "fall_cost": model.fall_cost if rule["fall_cost"] is None else rule["fall_cost"]}
+            "fall_cost": model.fall_cost if rule["fall_cost"] is None else rule["fall_cost"],
+            "speedup_after": model.speedup_after if rule["speedup_after"] is None else rule["speedup_after"]}
 
 
 LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
@@ -252,7 +275,8 @@ def look_commands(eval_cfg, methods=()) -> dict[str, tuple[float, float]] | None
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
                 margin: float | None = None, hold: bool | None = None, fall_gate: float | None = None,
-                fall_cost: float | None = None, look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
+                fall_cost: float | None = None, speedup_after: int | None = None,
+                look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -270,6 +294,7 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
     if name in MODEL_BASED:
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
-        return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate, fall_cost=fall_cost)
+        return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate, fall_cost=fall_cost,
+                          speedup_after=speedup_after)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

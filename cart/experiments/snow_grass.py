@@ -291,6 +291,12 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
     return out
 
 
+def _fall_pairs(cmp: dict) -> str:
+    pairs = cmp["fall_pairs"]
+    return (f"both {pairs['both']}, only the first {pairs['only_a']}, only the second {pairs['only_b']}; "
+            f"exact sign test p = {pairs['sign_p']:.2f}")
+
+
 def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.policies import applied_rule, look_commands, selection_rule
@@ -381,7 +387,8 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                          f"{cmp['time_ratio']:.2f} [{cmp['time_ratio_ci95'][0]:.2f}, {cmp['time_ratio_ci95'][1]:.2f}] "
                          f"on the {cmp['time_courses']} both crossed; slip over the course x{cmp['slip_ratio']:.2f} "
                          f"[{cmp['slip_ratio_ci95'][0]:.2f}, {cmp['slip_ratio_ci95'][1]:.2f}]; slip per second x"
-                         f"{cmp['slip_per_s_ratio']:.2f}; falls {cmp['falls'][0]} vs {cmp['falls'][1]}")
+                         f"{cmp['slip_per_s_ratio']:.2f}; falls {cmp['falls'][0]} vs {cmp['falls'][1]} "
+                         f"({_fall_pairs(cmp)})")
         first = {m: rows[0] for m, rows in measured["compared"].items()}
         # a feel is drawn in the colour of the look of the same name (each physical class has one)
         _plot_profiles(out / "command_profiles.png", first, dt, OmegaConf.to_object(cfg.surfaces).visual_rgb())

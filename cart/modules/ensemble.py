@@ -40,7 +40,7 @@ class ModelEnsemble(nn.Module):
         self.context_dim = sum(self.context_dims)
         self.class_names = first.class_names
         self.fusion = None  # no single vision part in the joint context (replay's vision-only analysis skips it)
-        self.margin, self.hold = 0.0, False  # load_model sets the ensemble's own rule
+        self.margin, self.hold, self.speedup_after = 0.0, False, 1  # load_model sets the ensemble's own rule
 
     @property
     def device(self) -> torch.device:

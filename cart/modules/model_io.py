@@ -246,7 +246,8 @@ def load_model(path: str | Path) -> tuple[CARTModule | ModelEnsemble, ModelCard]
 
 
 def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path: str | Path) -> None:
-    """The stored margin, hold rule and (where one was chosen) fall cost, checked, onto ``model``."""
+    """The stored margin, hold rule and (where one was chosen) fall cost and speed-up delay, checked,
+    onto ``model``."""
     def non_negative(key: str, value) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
             raise CheckpointError(f"ckpt: {path}: card.selection.{key}={value!r} must be a number >= 0")
@@ -259,6 +260,10 @@ def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path
     model.hold = hold
     if "fall_cost" in selection:  # a price chosen with the margin; else the one it was trained with
         model.fall_cost = non_negative("fall_cost", selection["fall_cost"])
+    after = selection.get("speedup_after", 1)
+    if isinstance(after, bool) or not isinstance(after, int) or after < 1:
+        raise CheckpointError(f"ckpt: {path}: card.selection.speedup_after={after!r} must be a whole number >= 1")
+    model.speedup_after = after
 
 
 # -- ensembles ------------------------------------------------------------------------------------
