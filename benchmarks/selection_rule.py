@@ -9,21 +9,24 @@ or a stored choice) for the whole table; run one table per price and compare the
 The price the table ran under is stored with the margin and hold rule.
 ``speedups=1,2,3`` adds the speed-up delay (``eval.speedup_after``: decisions in a row a faster
 command must be chosen before it applies) as a third dimension of the table; 1 (the default) is
-the paper's rule, at once.
+the paper's rule, at once. ``speedup_costs=0,0.02,0.05`` likewise tables the speed-up cost
+(``eval.speedup_cost``: J a faster command must promise over the one applied now; 0, the default,
+none).
 With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin,
-hold rule, price and delay), so every evaluation with ``eval.margin``, ``eval.hold`` and
-``eval.speedup_after`` unset runs it, each model its own; otherwise pass it as the ``override`` the
-result names. Writes benchmarks/results/STEM.json
+hold rule, price, delay and speed-up cost), so every evaluation with ``eval.margin``,
+``eval.hold``, ``eval.speedup_after`` and ``eval.speedup_cost`` unset runs it, each model its own;
+otherwise pass it as the ``override`` the result names. Writes benchmarks/results/STEM.json
 (default selection_rule; ``model_sha256`` is the file as scored, before any store); the trials
 stay in ``out=DIR`` (resumable).
 
     python benchmarks/selection_rule.py ckpt=PATH [experiment=NAME ...evaluation overrides] [result=STEM]
-        [margins=0,0.02,0.05,0.1] [speedups=1] [trials=30] [store=false] [out=DIR]
+        [margins=0,0.02,0.05,0.1] [speedups=1] [speedup_costs=0] [trials=30] [store=false] [out=DIR]
 """
 
 from __future__ import annotations
 
 import hashlib
+import itertools
 from pathlib import Path
 
 from evaluation_bench import ROOT, check_stem, evaluation_config, run, split_arg, split_out, write_result
@@ -49,6 +52,7 @@ def main(argv: list[str]) -> dict:
     stem, rest = split_arg(argv, "result", "selection_rule")
     margins_text, rest = split_arg(rest, "margins", "0,0.02,0.05,0.1")
     speedups_text, rest = split_arg(rest, "speedups", "1")
+    tolls_text, rest = split_arg(rest, "speedup_costs", "0")
     trials_text, rest = split_arg(rest, "trials", "30")
     ckpt_text, rest = split_arg(rest, "ckpt", "")
     store_text, rest = split_arg(rest, "store", "false")
@@ -64,37 +68,43 @@ def main(argv: list[str]) -> dict:
     speedups = _numbers("speedups", speedups_text)
     if any(k < 1 or k != int(k) for k in speedups):
         raise ConfigError(f"speedups={speedups_text}: whole numbers of decisions >= 1 (1: a faster command at once)")
+    tolls = _numbers("speedup_costs", tolls_text)
+    if any(c < 0 for c in tolls):
+        raise ConfigError(f"speedup_costs={tolls_text}: every speed-up cost must be >= 0 (J units)")
     trials = int(trials_text)
     ckpt = Path(ckpt_text)
     if not ckpt_text or not ckpt.is_file():
         raise ConfigError(f"ckpt={ckpt_text}: no model file there (a train.py run's model.pt)")
     cfg = evaluation_config(overrides)
-    if cfg.eval.get("speedup_after") is not None:
-        raise ConfigError("eval.speedup_after: selection_rule.py tables the delay itself; give speedups=K[,K...]")
+    for key, option in (("speedup_after", "speedups=K[,K...]"), ("speedup_cost", "speedup_costs=C[,C...]")):
+        if cfg.eval.get(key) is not None:
+            raise ConfigError(f"eval.{key}: selection_rule.py tables it itself; give {option}")
     own = load_model(ckpt)[0]
     rows = []
-    for after in (int(k) for k in speedups):
-        for hold in (False, True):
-            run_cfg = cfg.copy()
-            with open_dict(run_cfg):
-                # the model's own delay unset, as a plain evaluation runs it: one trial key for both
-                run_cfg.eval.hold, run_cfg.eval.speedup_after = hold, None if after == own.speedup_after else after
-            candidates = [m for m in margins if not (hold and m == 0)]
-            if candidates:  # delay 1 keeps the layout of the tables before the delay existed (resumable)
-                where = out / (f"speedup_{after}" if after > 1 else "") / ("hold" if hold else "no_hold")
-                table = margin_table(run_cfg, ckpt, candidates, trials, where)
-                rows += [{"hold": hold, "speedup_after": after, **row} for row in table]
+    for toll, after, hold in itertools.product(tolls, (int(k) for k in speedups), (False, True)):
+        run_cfg = cfg.copy()
+        with open_dict(run_cfg):
+            # the model's own delay and toll unset, as a plain evaluation runs them: one trial key for both
+            run_cfg.eval.hold = hold
+            run_cfg.eval.speedup_after = None if after == own.speedup_after else after
+            run_cfg.eval.speedup_cost = None if toll == own.speedup_cost else toll
+        candidates = [m for m in margins if not (hold and m == 0)]
+        if candidates:  # delay 1 and toll 0 keep the layout of the tables before either existed (resumable)
+            where = (out / (f"speedup_cost_{toll:g}" if toll > 0 else "") / (f"speedup_{after}" if after > 1 else "")
+                     / ("hold" if hold else "no_hold"))
+            table = margin_table(run_cfg, ckpt, candidates, trials, where)
+            rows += [{"hold": hold, "speedup_after": after, "speedup_cost": toll, **row} for row in table]
     best = best_row(rows)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
     price = cfg.eval.get("fall_cost")  # the price every run used: the override, else the model's own
     price = float(own.fall_cost if price is None else price)
     chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price,
-              "speedup_after": best["speedup_after"]}
+              "speedup_after": best["speedup_after"], "speedup_cost": best["speedup_cost"]}
     if store_text == "true":
         set_selection(ckpt, {**chosen, "chosen_on": "validation",
                              "table": rows, "trials": trials, "by": "benchmarks/selection_rule.py"})
     override = (f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g} "
-                f"eval.speedup_after={best['speedup_after']}")
+                f"eval.speedup_after={best['speedup_after']} eval.speedup_cost={best['speedup_cost']:g}")
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
               "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": trials,

@@ -83,10 +83,11 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
     assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None, "fall_cost": None,
-                                       "speedup_after": None}
+                                       "speedup_after": None, "speedup_cost": None}
     own_price = load_checkpoint(trained_checkpoint).fall_cost  # unset: the model's own
     assert saved["applied_rules"] == {"cart": {"margin": 10.0, "hold": True, "fall_gate": None,  # no vision_only
-                                               "fall_cost": own_price, "speedup_after": 1}}
+                                               "fall_cost": own_price, "speedup_after": 1,
+                                               "speedup_cost": 0.0}}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}

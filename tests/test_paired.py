@@ -130,7 +130,9 @@ def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
     cfg.eval.fall_cost = 20.0  # a decision-time fall price keys CART's trials alone
     assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":gate=0.3:fall_cost=20")
     cfg.eval.speedup_after = 2  # so does the speed-up delay
-    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":fall_cost=20:speedup_after=2")
+    cfg.eval.speedup_cost = 0.02  # and the speed-up cost
+    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(
+        ":fall_cost=20:speedup_after=2:speedup_cost=0.02")
     cfg.eval.methods = ["nominal", "cart", "look_only"]
     cfg.eval.look_commands = {"ice": [0.6, 0.0]}  # look_only's table keys its trials alone
     looked = model_digests(cfg)["look_only"]

@@ -26,6 +26,7 @@ def test_evaluation_takes_an_experiment_and_its_eval_settings():
     ("store=yes", "error: store=yes: true or false"),
     ("speedups=1,0", "error: speedups=1,0: whole numbers of decisions >= 1"),
     ("speedups=1.5", "error: speedups=1.5: whole numbers of decisions >= 1"),
+    ("speedup_costs=0,-1", "error: speedup_costs=0,-1: every speed-up cost must be >= 0"),
 ])
 def test_selection_rule_refuses_bad_input_in_one_line(tmp_path, argument, message):
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),
@@ -49,30 +50,34 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
              "eval.terrains=[snow_grass]", "eval.difficulties=[0.3]"]
     ckpt = tmp_path / "model.pt"  # a copy: the choice is stored in its card
     shutil.copy(trained_checkpoint, ckpt)
-    line = bench.main([f"ckpt={ckpt}", "result=rule", "margins=0,0.5", "speedups=1,2", "trials=1", f"out={out}",
-                       "store=true", *world])
+    line = bench.main([f"ckpt={ckpt}", "result=rule", "margins=0,0.5", "speedups=1,2", "speedup_costs=0,0.5",
+                       "trials=1", f"out={out}", "store=true", *world])
     result = __import__("json").loads((tmp_path / "rule.json").read_text())
-    # per speed-up delay: margin 0 once (the hold rule changes nothing there), the other with and without hold
-    rules = [(r["speedup_after"], r["hold"], r["margin"]) for r in result["table"]]
-    assert rules == [(d, h, m) for d in (1, 2) for h, m in [(False, 0.0), (False, 0.5), (True, 0.5)]]
+    # per speed-up cost and delay: margin 0 once (the hold rule changes nothing there), the other with and
+    # without hold
+    rules = [(r["speedup_cost"], r["speedup_after"], r["hold"], r["margin"]) for r in result["table"]]
+    assert rules == [(c, d, h, m) for c in (0.0, 0.5) for d in (1, 2)
+                     for h, m in [(False, 0.0), (False, 0.5), (True, 0.5)]]
     assert all(r["trials"] == 1 and 0.0 <= r["success_rate"] <= 1.0 for r in result["table"])
     # how each rule follows the feel is reported beside it (None where no paradox visit can tell)
     assert all(r["switch_fraction"] is None or 0.0 <= r["switch_fraction"] <= 1.0 for r in result["table"])
     assert all(isinstance(r["switch_visits"], int) and r["switch_visits"] >= 0 for r in result["table"])
     chosen = result["chosen"]
-    assert (chosen["speedup_after"], chosen["hold"], chosen["margin"]) in rules
+    assert (chosen["speedup_cost"], chosen["speedup_after"], chosen["hold"], chosen["margin"]) in rules
     chosen = line["chosen"]
     assert chosen["fall_cost"] == load_model(trained_checkpoint)[0].fall_cost  # the price the table ran under
     assert line["override"] == (f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g} "
-                                f"eval.fall_cost={chosen['fall_cost']:g} eval.speedup_after={chosen['speedup_after']}")
+                                f"eval.fall_cost={chosen['fall_cost']:g} eval.speedup_after={chosen['speedup_after']} "
+                                f"eval.speedup_cost={chosen['speedup_cost']:g}")
     assert len(result["model_sha256"]) == 64 and "trials=1" in result["command"] and result["stored"]
     # stored: the model now runs the chosen margin and hold rule wherever eval.margin and eval.hold are unset
     model, card = load_model(ckpt)
-    assert (model.margin, model.hold, model.fall_cost, model.speedup_after) == (
-        chosen["margin"], chosen["hold"], chosen["fall_cost"], chosen["speedup_after"])
-    assert card.selection["by"] == "benchmarks/selection_rule.py" and len(card.selection["table"]) == 6
+    assert (model.margin, model.hold, model.fall_cost, model.speedup_after, model.speedup_cost) == (
+        chosen["margin"], chosen["hold"], chosen["fall_cost"], chosen["speedup_after"], chosen["speedup_cost"])
+    assert card.selection["by"] == "benchmarks/selection_rule.py" and len(card.selection["table"]) == 12
     # validation courses only, each rule's trials in its own resumable directory
     for sub in ("no_hold/margin_0", "no_hold/margin_0.5", "hold/margin_0.5", "speedup_2/no_hold/margin_0",
-                "speedup_2/hold/margin_0.5"):
+                "speedup_2/hold/margin_0.5", "speedup_cost_0.5/no_hold/margin_0",
+                "speedup_cost_0.5/speedup_2/hold/margin_0.5"):
         rows = (out / sub / "trials.jsonl").read_text().splitlines()
         assert len(rows) == 1 and '"method": "cart"' in rows[0]

@@ -1,7 +1,8 @@
 # ruff: noqa: I001  (cart must be imported before mujoco)
-"""The speed-up delay (``eval.speedup_after``): CART applies a faster command only once the model
-has chosen a faster one on n decisions in a row, slows down at once, and the delay is keyed,
-passed, stored and read back like the rest of the selection rule."""
+"""The speed-up delay (``eval.speedup_after``: CART applies a faster command only once the model
+has chosen a faster one on n decisions in a row) and the speed-up cost (``eval.speedup_cost``: a
+faster command must promise that many J more); both slow down at once, and each is keyed, passed,
+stored and read back like the rest of the selection rule."""
 
 from __future__ import annotations
 
@@ -18,6 +19,8 @@ import cart.eval.policies as policies
 from cart.config.schema import TssConfig
 from cart.eval.policies import CartPolicy, applied_rule, constant_candidate, make_policy, selection_rule
 from cart.modules.model_io import CheckpointError, load_model, set_selection
+from cart.errors import ConfigError
+from cart.modules.selection import select
 from cart.tss import build_library
 
 from conftest import compose
@@ -33,7 +36,7 @@ class Scripted(torch.nn.Module):
         super().__init__()
         self.register_buffer("sequences", SEQS)
         self.nominal_index, self.margin, self.fall_cost = LIBRARY.nominal_index, 0.0, 5.0
-        self.hold, self.speedup_after = False, 1
+        self.hold, self.speedup_after, self.speedup_cost, self.heads = False, 1, 0.0, True
         self.script, self.w = list(script), torch.nn.Parameter(torch.zeros(1))
 
     @property
@@ -46,6 +49,21 @@ class Scripted(torch.nn.Module):
     def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
         k = constant_candidate(self.sequences, self.script.pop(0), 0.0)
         return torch.tensor([k]), {"score": torch.zeros(1, len(self.sequences))}
+
+
+class Predicting(Scripted):
+    """Predicts, per decision, the expected cost advantage over nominal of each alpha at dh 0
+    (``script``: one {alpha: J} per decision; every other candidate but the nominal costs 1 J more) and chooses by
+    the project's rule."""
+
+    def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
+        costs = self.script.pop(0)
+        a = torch.ones(1, len(self.sequences))
+        a[0, self.nominal_index] = 0.0  # advantages are over the nominal command
+        for alpha, cost in costs.items():
+            a[0, constant_candidate(self.sequences, alpha, 0.0)] = cost
+        out = {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -10.0)}
+        return select(out, self.nominal_index, 0.0 if margin is None else margin, 0.0, keep, gate), out
 
 
 class Episode:
@@ -81,18 +99,44 @@ def test_the_delay_restarts_with_each_episode_from_the_nominal_command():
     assert drive(policy, 2, Episode()) == [nominal_alpha, faster]
 
 
+def test_a_faster_command_must_promise_more_than_the_speedup_cost():
+    # 0.8 first (slower than nominal: no toll); then 0.6 promises 0.01 less than 0.8 (slow down: no toll);
+    # then 0.8 promises 0.01 less than 0.6 (below a 0.02 toll: stay), then 0.03 less (above it: speed up)
+    script = [{0.8: -0.1, 0.6: -0.05}, {0.8: -0.1, 0.6: -0.11}, {0.8: -0.11, 0.6: -0.10},
+              {0.8: -0.13, 0.6: -0.10}]
+    assert drive(CartPolicy(Predicting(list(script))), 4) == [0.8, 0.6, 0.8, 0.8]  # no toll: every best
+    assert drive(CartPolicy(Predicting(list(script)), speedup_cost=0.02), 4) == [0.8, 0.6, 0.6, 0.8]
+    # the toll also weighs the nominal command when it is faster than the one applied now
+    nominal = round(float(SEQS[LIBRARY.nominal_index, 0, 0]), 2)
+    assert drive(CartPolicy(Predicting([{0.6: -0.01}, {0.6: 0.0}]), speedup_cost=0.02), 2) == [0.6, 0.6]
+    assert drive(CartPolicy(Predicting([{0.6: -0.01}, {0.6: 0.0}])), 2) == [0.6, nominal]
+
+
+def test_a_speedup_cost_needs_a_model_that_predicts_costs():
+    model = Scripted([])
+    model.heads = False
+    with pytest.raises(ConfigError, match=r"eval.speedup_cost: the model has no gain head"):
+        CartPolicy(model, speedup_cost=0.02)
+    assert CartPolicy(model).speedup_cost == 0.0
+
+
 def test_the_evaluation_passes_the_delay_and_the_model_stores_its_own(tmp_path, trained_checkpoint):
     model, _ = load_model(trained_checkpoint)
     assert model.speedup_after == 1  # unset in the card: at once
     cfg = compose("evaluate")
     assert selection_rule(cfg.eval)["speedup_after"] is None and applied_rule(model, cfg.eval)["speedup_after"] == 1
-    cfg.eval.speedup_after = 3
-    assert make_policy("cart", LIBRARY, model, **selection_rule(cfg.eval)).speedup_after == 3
+    assert selection_rule(cfg.eval)["speedup_cost"] is None and applied_rule(model, cfg.eval)["speedup_cost"] == 0.0
+    cfg.eval.speedup_after, cfg.eval.speedup_cost = 3, 0.05
+    policy = make_policy("cart", LIBRARY, model, **selection_rule(cfg.eval))
+    assert (policy.speedup_after, policy.speedup_cost) == (3, 0.05)
     ckpt = tmp_path / "model.pt"
     shutil.copy(trained_checkpoint, ckpt)
-    set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 2})
+    set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 2, "speedup_cost": 0.03})
     stored = load_model(ckpt)[0]
-    assert stored.speedup_after == 2 and CartPolicy(stored).speedup_after == 2
+    assert (stored.speedup_after, stored.speedup_cost) == (2, 0.03) and CartPolicy(stored).speedup_cost == 0.03
     set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 0})
     with pytest.raises(CheckpointError, match=r"card.selection.speedup_after=0 must be a whole number >= 1"):
+        load_model(ckpt)
+    set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_cost": -0.1})
+    with pytest.raises(CheckpointError, match=r"card.selection.speedup_cost=-0.1 must be a number >= 0"):
         load_model(ckpt)

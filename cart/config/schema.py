@@ -369,6 +369,10 @@ class EvalConfig:
     # that feels unsafe is where falls happen); 1: at once, the paper's rule; null: the model's own
     # (1 unless a selection_rule.py run stored another with its margin)
     speedup_after: int | None = None
+    # J added to the predicted cost of every candidate that starts faster than the command CART
+    # applies now: speeding up must promise more than this, slowing down need not (a toll where the
+    # delay above is a wait); 0: none, the paper's rule; null: the model's own (0 unless stored)
+    speedup_cost: float | None = None
     # look_only's command per look of the ground under the base ({look: [alpha, dh]}; a look not
     # listed gets the nominal), e.g. each natural surface's best command measured on validation courses.
     # Any, not a typed dict: OmegaConf cannot merge a command-line mapping into a typed dict that is

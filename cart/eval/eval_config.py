@@ -113,6 +113,9 @@ def validate_eval(cfg: DictConfig) -> None:
     if after is not None and (isinstance(after, bool) or not isinstance(after, int) or after < 1):
         raise ConfigError(f"eval.speedup_after={after}: must be a whole number of decisions >= 1 "
                           "(1: a faster command applies at once) or null (the model's own)")
+    if cfg.eval.get("speedup_cost") is not None and cfg.eval.speedup_cost < 0:
+        raise ConfigError(f"eval.speedup_cost={cfg.eval.speedup_cost}: must be >= 0 (J a faster command must "
+                          "promise) or null (the model's own)")
     look_commands(cfg.eval, cfg.eval.methods)
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")

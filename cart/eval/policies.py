@@ -23,6 +23,7 @@ from cart.data.rollout import Brancher
 from cart.errors import ConfigError
 from cart.modules.cart_module import CARTModule
 from cart.modules.observation_batch import observation_batch
+from cart.modules.selection import apply_rule
 from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary
 
@@ -153,18 +154,25 @@ class CartPolicy:
     With ``speedup_after`` = n > 1 a command faster (higher alpha) than the one applied now is
     applied only once the model has chosen a faster one on n decisions in a row; until then the
     command applied now is kept. Slowing down is immediate. None: the model's own (1: at once).
+    ``speedup_cost`` (J, models with the gain head) is added to the predicted cost of every
+    candidate that starts faster than the command applied now: a faster command must promise more
+    than it. None: the model's own (0: none).
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
                  hold: bool | None = None, fall_gate: float | None = None, fall_cost: float | None = None,
-                 speedup_after: int | None = None) -> None:
+                 speedup_after: int | None = None, speedup_cost: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.fall_cost = fall_cost  # None: the model's own
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
         self.hold = model.hold if hold is None else hold  # None: the rule its margin was chosen under
         self.fall_gate = fall_gate
         self.speedup_after = model.speedup_after if speedup_after is None else int(speedup_after)
+        self.speedup_cost = float(model.speedup_cost if speedup_cost is None else speedup_cost)
+        if self.speedup_cost > 0 and not model.heads:
+            raise ConfigError("eval.speedup_cost: the model has no gain head (model.loss.gain_weight=0), so it "
+                              "predicts no cost to add the toll to; leave eval.speedup_cost unset")
         self.last_scores: np.ndarray | None = None
         self.last_context: np.ndarray | None = None
         self.last_outputs: dict[str, torch.Tensor] | None = None  # the model's per-candidate outputs it decided from
@@ -178,6 +186,12 @@ class CartPolicy:
 
     def _kept(self) -> torch.Tensor | None:
         return torch.tensor([self._current], device=self.model.device) if self.hold else None
+
+    def _tolled(self, outputs: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """``outputs`` with ``speedup_cost`` added to the predicted cost of each faster candidate."""
+        first = self.model.sequences[:, 0, 0]
+        faster = (first > first[self._current] + 1e-6).to(outputs["advantage"].dtype)
+        return {**outputs, "advantage": outputs["advantage"] + self.speedup_cost * faster}
 
     def _delayed(self, k: int) -> int:
         """``k``, or the command applied now while a faster one has been chosen on fewer than
@@ -199,6 +213,9 @@ class CartPolicy:
             context = self.model.context(batch, mask_exteroception=blind)
             chosen, outputs = self.model.choose(context, self.margin, self._kept(), self.fall_gate,
                                                 self.fall_cost)
+            if self.speedup_cost > 0:  # the same rule on the tolled costs
+                chosen = apply_rule(self.model, self._tolled(outputs), self.margin, self._kept(), self.fall_gate,
+                                    self.fall_cost)
             k = self._delayed(int(chosen[0]))
             self.last_outputs = outputs
             self.last_scores = outputs["score"][0].cpu().numpy()
@@ -208,7 +225,7 @@ class CartPolicy:
                 normal, masked = (other, context) if blind else (context, other)
                 self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy()))
         alpha, dh = self.model.sequences[k, 0].tolist()
-        if self.hold or self.speedup_after > 1:  # both compare with the command applied now
+        if self.hold or self.speedup_after > 1 or self.speedup_cost > 0:  # each compares with the command now
             self._current = constant_candidate(self.model.sequences, alpha, dh)
         return float(alpha), float(dh), k
 
@@ -231,23 +248,26 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 
 
 def selection_rule(eval_cfg) -> dict:
-    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost, speedup_after),
-    as make_policy takes it."""
+    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost, speedup_after,
+    speedup_cost), as make_policy takes it."""
     margin, gate = eval_cfg.margin, eval_cfg.fall_gate
     hold, price, after = eval_cfg.get("hold"), eval_cfg.get("fall_cost"), eval_cfg.get("speedup_after")
+    toll = eval_cfg.get("speedup_cost")
     return {"margin": None if margin is None else float(margin), "hold": None if hold is None else bool(hold),
             "fall_gate": None if gate is None else float(gate), "fall_cost": None if price is None else float(price),
-            "speedup_after": None if after is None else int(after)}
+            "speedup_after": None if after is None else int(after),
+            "speedup_cost": None if toll is None else float(toll)}
 
 
 def applied_rule(model: CARTModule, eval_cfg) -> dict:
     """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin, hold,
-    fall cost and speed-up delay."""
+    fall cost, speed-up delay and speed-up cost."""
     rule = selection_rule(eval_cfg)
     return {"margin": model.margin if rule["margin"] is None else rule["margin"],
             "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"],
             "fall_cost": model.fall_cost if rule["fall_cost"] is None else rule["fall_cost"],
-            "speedup_after": model.speedup_after if rule["speedup_after"] is None else rule["speedup_after"]}
+            "speedup_after": model.speedup_after if rule["speedup_after"] is None else rule["speedup_after"],
+            "speedup_cost": model.speedup_cost if rule["speedup_cost"] is None else rule["speedup_cost"]}
 
 
 LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
@@ -276,7 +296,7 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
                 margin: float | None = None, hold: bool | None = None, fall_gate: float | None = None,
                 fall_cost: float | None = None, speedup_after: int | None = None,
-                look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
+                speedup_cost: float | None = None, look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -295,6 +315,6 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
         return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate, fall_cost=fall_cost,
-                          speedup_after=speedup_after)
+                          speedup_after=speedup_after, speedup_cost=speedup_cost)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

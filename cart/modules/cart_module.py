@@ -58,6 +58,7 @@ class CARTModule(L.LightningModule):
         self.margin = 0.0  # do-no-harm margin in J units; load_model sets the one chosen on validation
         self.hold = False  # whether that margin protects the command applied now (the rule it was chosen under)
         self.speedup_after = 1  # decisions a faster command must be chosen in a row (load_model: the stored one)
+        self.speedup_cost = 0.0  # J a faster command must promise over the one applied now (load_model: stored)
         self.optimizer_factory = optimizer
         self.ext_dropout = float(ext_dropout)
         self._generator = torch.Generator().manual_seed(int(seed))

@@ -40,7 +40,8 @@ class ModelEnsemble(nn.Module):
         self.context_dim = sum(self.context_dims)
         self.class_names = first.class_names
         self.fusion = None  # no single vision part in the joint context (replay's vision-only analysis skips it)
-        self.margin, self.hold, self.speedup_after = 0.0, False, 1  # load_model sets the ensemble's own rule
+        # load_model sets the ensemble's own rule
+        self.margin, self.hold, self.speedup_after, self.speedup_cost = 0.0, False, 1, 0.0
 
     @property
     def device(self) -> torch.device:
