@@ -11,16 +11,18 @@ The price the table ran under is stored with the margin and hold rule.
 command must be chosen before it applies) as a third dimension of the table; 1 (the default) is
 the paper's rule, at once. ``speedup_costs=0,0.02,0.05`` likewise tables the speed-up cost
 (``eval.speedup_cost``: J a faster command must promise over the one applied now; 0, the default,
-none).
+none), and ``alpha_steps=none,0.2`` the alpha step limit (``eval.max_alpha_step``: the most alpha
+may change per decision; none, the default, no limit).
 With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin,
-hold rule, price, delay and speed-up cost), so every evaluation with ``eval.margin``,
-``eval.hold``, ``eval.speedup_after`` and ``eval.speedup_cost`` unset runs it, each model its own;
+hold rule, price, delay, speed-up cost and step limit), so every evaluation with those ``eval``
+keys unset runs it, each model its own;
 otherwise pass it as the ``override`` the result names. Writes benchmarks/results/STEM.json
 (default selection_rule; ``model_sha256`` is the file as scored, before any store); the trials
 stay in ``out=DIR`` (resumable).
 
     python benchmarks/selection_rule.py ckpt=PATH [experiment=NAME ...evaluation overrides] [result=STEM]
-        [margins=0,0.02,0.05,0.1] [speedups=1] [speedup_costs=0] [trials=30] [store=false] [out=DIR]
+        [margins=0,0.02,0.05,0.1] [speedups=1] [speedup_costs=0] [alpha_steps=none]
+        [trials=30] [store=false] [out=DIR]
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ def main(argv: list[str]) -> dict:
     margins_text, rest = split_arg(rest, "margins", "0,0.02,0.05,0.1")
     speedups_text, rest = split_arg(rest, "speedups", "1")
     tolls_text, rest = split_arg(rest, "speedup_costs", "0")
+    steps_text, rest = split_arg(rest, "alpha_steps", "none")
     trials_text, rest = split_arg(rest, "trials", "30")
     ckpt_text, rest = split_arg(rest, "ckpt", "")
     store_text, rest = split_arg(rest, "store", "false")
@@ -71,40 +74,55 @@ def main(argv: list[str]) -> dict:
     tolls = _numbers("speedup_costs", tolls_text)
     if any(c < 0 for c in tolls):
         raise ConfigError(f"speedup_costs={tolls_text}: every speed-up cost must be >= 0 (J units)")
+    steps = [None if x == "none" else x for x in steps_text.split(",")]
+    steps = [None if x is None else _numbers("alpha_steps", x)[0] for x in steps]
+    if not steps_text or any(x is not None and x <= 0 for x in steps):
+        raise ConfigError(f"alpha_steps={steps_text}: none or numbers > 0 (the most alpha may change per decision)")
     trials = int(trials_text)
     ckpt = Path(ckpt_text)
     if not ckpt_text or not ckpt.is_file():
         raise ConfigError(f"ckpt={ckpt_text}: no model file there (a train.py run's model.pt)")
     cfg = evaluation_config(overrides)
-    for key, option in (("speedup_after", "speedups=K[,K...]"), ("speedup_cost", "speedup_costs=C[,C...]")):
+    for key, option in (("speedup_after", "speedups=K[,K...]"), ("speedup_cost", "speedup_costs=C[,C...]"),
+                        ("max_alpha_step", "alpha_steps=none|S[,...]")):
         if cfg.eval.get(key) is not None:
             raise ConfigError(f"eval.{key}: selection_rule.py tables it itself; give {option}")
     own = load_model(ckpt)[0]
     rows = []
-    for toll, after, hold in itertools.product(tolls, (int(k) for k in speedups), (False, True)):
+    for step, toll, after, hold in itertools.product(steps, tolls, [int(k) for k in speedups], (False, True)):
         run_cfg = cfg.copy()
         with open_dict(run_cfg):
             # the model's own delay and toll unset, as a plain evaluation runs them: one trial key for both
             run_cfg.eval.hold = hold
             run_cfg.eval.speedup_after = None if after == own.speedup_after else after
             run_cfg.eval.speedup_cost = None if toll == own.speedup_cost else toll
+            if step != own.max_alpha_step:
+                if step is None:
+                    raise ConfigError(f"alpha_steps=none: {ckpt} stores a step limit of {own.max_alpha_step:g}, "
+                                      "which an unset eval.max_alpha_step runs; give that limit instead")
+                run_cfg.eval.max_alpha_step = step
         candidates = [m for m in margins if not (hold and m == 0)]
-        if candidates:  # delay 1 and toll 0 keep the layout of the tables before either existed (resumable)
-            where = (out / (f"speedup_cost_{toll:g}" if toll > 0 else "") / (f"speedup_{after}" if after > 1 else "")
+        if candidates:  # the paper's rule keeps the layout of the tables before these existed (resumable)
+            where = (out / (f"alpha_step_{step:g}" if step is not None else "")
+                     / (f"speedup_cost_{toll:g}" if toll > 0 else "") / (f"speedup_{after}" if after > 1 else "")
                      / ("hold" if hold else "no_hold"))
             table = margin_table(run_cfg, ckpt, candidates, trials, where)
-            rows += [{"hold": hold, "speedup_after": after, "speedup_cost": toll, **row} for row in table]
+            rows += [{"hold": hold, "speedup_after": after, "speedup_cost": toll, "max_alpha_step": step, **row}
+                     for row in table]
     best = best_row(rows)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
     price = cfg.eval.get("fall_cost")  # the price every run used: the override, else the model's own
     price = float(own.fall_cost if price is None else price)
     chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price,
-              "speedup_after": best["speedup_after"], "speedup_cost": best["speedup_cost"]}
+              "speedup_after": best["speedup_after"], "speedup_cost": best["speedup_cost"],
+              "max_alpha_step": best["max_alpha_step"]}
     if store_text == "true":
         set_selection(ckpt, {**chosen, "chosen_on": "validation",
                              "table": rows, "trials": trials, "by": "benchmarks/selection_rule.py"})
+    step = best["max_alpha_step"]
     override = (f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g} "
-                f"eval.speedup_after={best['speedup_after']} eval.speedup_cost={best['speedup_cost']:g}")
+                f"eval.speedup_after={best['speedup_after']} eval.speedup_cost={best['speedup_cost']:g} "
+                f"eval.max_alpha_step={'null' if step is None else format(step, 'g')}")
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
               "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": trials,

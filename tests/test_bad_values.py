@@ -40,6 +40,7 @@ def run(module: str, *overrides: str, cwd=ROOT) -> subprocess.CompletedProcess:
     ("cart.evaluate", ["eval.fall_cost=-1"], "eval.fall_cost=-1"),
     ("cart.evaluate", ["eval.speedup_after=0"], "eval.speedup_after=0"),
     ("cart.evaluate", ["eval.speedup_cost=-0.1"], "eval.speedup_cost=-0.1"),
+    ("cart.evaluate", ["eval.max_alpha_step=0"], "eval.max_alpha_step=0"),
 ])
 def test_bad_value_is_one_line_with_status_2(module, overrides, needle, tmp_path):
     if module == "cart.train":

@@ -83,11 +83,11 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
     assert saved["selection_rule"] == {"margin": 10.0, "hold": True, "fall_gate": None, "fall_cost": None,
-                                       "speedup_after": None, "speedup_cost": None}
+                                       "speedup_after": None, "speedup_cost": None, "max_alpha_step": None}
     own_price = load_checkpoint(trained_checkpoint).fall_cost  # unset: the model's own
     assert saved["applied_rules"] == {"cart": {"margin": 10.0, "hold": True, "fall_gate": None,  # no vision_only
                                                "fall_cost": own_price, "speedup_after": 1,
-                                               "speedup_cost": 0.0}}
+                                               "speedup_cost": 0.0, "max_alpha_step": None}}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
     assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}
@@ -96,6 +96,9 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
         assert {"time", "slip", "slip_per_m", "fell", "angular_rate_var"} <= set(metrics)
     assert saved["paired"]["cart_vs_nominal"]["courses"] == 1  # the same held-out course, paired by seed
     assert saved["paired"]["cart_vs_look_only"]["courses"] == 1
+    assert set(saved["fall_hazard"]) == set(saved["methods"])  # per method, per feel, per change of command
+    assert all(v["decisions"] >= v["falls"] >= 0 for feel in saved["fall_hazard"]["cart"].values()
+               for v in feel.values())
     pairs = saved["paired"]["cart_vs_nominal"]["fall_pairs"]  # falls course by course, as the JSON records them
     assert pairs["both"] + pairs["only_a"] == saved["paired"]["cart_vs_nominal"]["falls"][0]
     assert pairs["both"] + pairs["only_b"] == saved["paired"]["cart_vs_nominal"]["falls"][1]

@@ -131,8 +131,9 @@ def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
     assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":gate=0.3:fall_cost=20")
     cfg.eval.speedup_after = 2  # so does the speed-up delay
     cfg.eval.speedup_cost = 0.02  # and the speed-up cost
+    cfg.eval.max_alpha_step = 0.2  # and the alpha step limit
     assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(
-        ":fall_cost=20:speedup_after=2:speedup_cost=0.02")
+        ":fall_cost=20:speedup_after=2:speedup_cost=0.02:max_alpha_step=0.2")
     cfg.eval.methods = ["nominal", "cart", "look_only"]
     cfg.eval.look_commands = {"ice": [0.6, 0.0]}  # look_only's table keys its trials alone
     looked = model_digests(cfg)["look_only"]

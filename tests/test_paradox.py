@@ -133,6 +133,21 @@ def test_paired_against_pairs_courses_by_seed_and_times_only_courses_both_crosse
     assert lo <= out["time_ratio"] <= hi
 
 
+def test_fall_hazard_counts_the_changes_of_command_before_falls_per_feel():
+    fell = {"alpha_profile": [0.6, 0.6, 0.8, 0.6], "fell": True,
+            "surface_profile": ["grass/grass", "grass/powder", "grass/powder", "grass/powder"]}
+    crossed = {"alpha_profile": [0.8, 0.6, 0.6], "fell": False,
+               "surface_profile": ["grass/grass", "grass/grass", "grass/powder"]}
+    hazard = paradox.fall_hazard([fell, crossed])
+    # on powder: 0.6->0.6 twice (once in the crossing, once 3 decisions before the fall: not counted),
+    # 0.6->0.8 and 0.8->0.6 once each, both within the last 2 decisions of the fall
+    assert hazard["powder"] == {"0.6->0.6": {"decisions": 2, "falls": 0, "rate": 0.0},
+                                "0.6->0.8": {"decisions": 1, "falls": 1, "rate": 1.0},
+                                "0.8->0.6": {"decisions": 1, "falls": 1, "rate": 1.0}}
+    assert hazard["grass"] == {"0.8->0.6": {"decisions": 1, "falls": 0, "rate": 0.0}}  # the first has no change
+    assert paradox.fall_hazard([fell], within=1)["powder"]["0.6->0.8"]["falls"] == 0
+
+
 def test_fall_discordance_counts_courses_and_gives_the_exact_sign_test():
     a = [True] * 15 + [False] * 6 + [True] + [False] * 38  # 15 courses only a fell, 6 only b, 1 both
     b = [False] * 15 + [True] * 6 + [True] + [False] * 38

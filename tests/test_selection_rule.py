@@ -27,6 +27,7 @@ def test_evaluation_takes_an_experiment_and_its_eval_settings():
     ("speedups=1,0", "error: speedups=1,0: whole numbers of decisions >= 1"),
     ("speedups=1.5", "error: speedups=1.5: whole numbers of decisions >= 1"),
     ("speedup_costs=0,-1", "error: speedup_costs=0,-1: every speed-up cost must be >= 0"),
+    ("alpha_steps=none,0", "error: alpha_steps=none,0: none or numbers > 0"),
 ])
 def test_selection_rule_refuses_bad_input_in_one_line(tmp_path, argument, message):
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),
@@ -68,7 +69,7 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
     assert chosen["fall_cost"] == load_model(trained_checkpoint)[0].fall_cost  # the price the table ran under
     assert line["override"] == (f"eval.hold={str(chosen['hold']).lower()} eval.margin={chosen['margin']:g} "
                                 f"eval.fall_cost={chosen['fall_cost']:g} eval.speedup_after={chosen['speedup_after']} "
-                                f"eval.speedup_cost={chosen['speedup_cost']:g}")
+                                f"eval.speedup_cost={chosen['speedup_cost']:g} eval.max_alpha_step=null")
     assert len(result["model_sha256"]) == 64 and "trials=1" in result["command"] and result["stored"]
     # stored: the model now runs the chosen margin and hold rule wherever eval.margin and eval.hold are unset
     model, card = load_model(ckpt)

@@ -373,6 +373,10 @@ class EvalConfig:
     # applies now: speeding up must promise more than this, slowing down need not (a toll where the
     # delay above is a wait); 0: none, the paper's rule; null: the model's own (0 unless stored)
     speedup_cost: float | None = None
+    # the most alpha may change from one decision to the next (both ways): CART chooses, by its rule,
+    # among the candidates within this of the command applied now (a jump of speed on soft ground
+    # is where falls happen); null: the model's own (no limit unless a selection_rule.py run stored one)
+    max_alpha_step: float | None = None
     # look_only's command per look of the ground under the base ({look: [alpha, dh]}; a look not
     # listed gets the nominal), e.g. each natural surface's best command measured on validation courses.
     # Any, not a typed dict: OmegaConf cannot merge a command-line mapping into a typed dict that is

@@ -116,6 +116,9 @@ def validate_eval(cfg: DictConfig) -> None:
     if cfg.eval.get("speedup_cost") is not None and cfg.eval.speedup_cost < 0:
         raise ConfigError(f"eval.speedup_cost={cfg.eval.speedup_cost}: must be >= 0 (J a faster command must "
                           "promise) or null (the model's own)")
+    if cfg.eval.get("max_alpha_step") is not None and cfg.eval.max_alpha_step <= 0:
+        raise ConfigError(f"eval.max_alpha_step={cfg.eval.max_alpha_step}: must be > 0 (the largest change of "
+                          "alpha per decision) or null (the model's own)")
     look_commands(cfg.eval, cfg.eval.methods)
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")

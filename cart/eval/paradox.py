@@ -111,6 +111,28 @@ def feel_switching(rows: list[dict], dt: float) -> dict:
             "natural_commands": {k: list(v) for k, v in natural.items()}}
 
 
+def fall_hazard(rows: list[dict], within: int = 2) -> dict[str, dict[str, dict]]:
+    """Per physical class under the base, per change of alpha from one decision to the next
+    ("0.6->0.8"; "0.6->0.6" holds it): how many decisions made it and on how many of them the
+    trial fell within ``within`` decisions (that decision and the next; a fall ends a trial, so
+    these are its last ``within``), and the rate. Which commands and which changes of command
+    precede falls on each feel, over whatever states the method's own choices led to (observed,
+    not controlled: a method that slows where it already struggles also makes slowing look risky)."""
+    counts: dict[str, Counter] = {}
+    falls: dict[str, Counter] = {}
+    for row in rows:
+        alpha = [round(float(a), 2) for a in row["alpha_profile"]]
+        n, fell = len(alpha), bool(row["fell"])
+        for i in range(1, n):
+            physical = row["surface_profile"][i].split("/")[1]
+            change = f"{alpha[i - 1]:g}->{alpha[i]:g}"
+            counts.setdefault(physical, Counter())[change] += 1
+            falls.setdefault(physical, Counter())[change] += int(fell and i >= n - within)
+    return {physical: {change: {"decisions": c, "falls": falls[physical][change], "rate": falls[physical][change] / c}
+                       for change, c in sorted(changes.items())}
+            for physical, changes in sorted(counts.items())}
+
+
 def method_metrics(rows: list[dict]) -> dict[str, float]:
     """Time, slip per second and per metre walked, fall rate and angular-rate variance over a
     method's trials. Per second a slower command on a slippery tile spends a larger share of the

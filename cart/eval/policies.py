@@ -156,13 +156,16 @@ class CartPolicy:
     command applied now is kept. Slowing down is immediate. None: the model's own (1: at once).
     ``speedup_cost`` (J, models with the gain head) is added to the predicted cost of every
     candidate that starts faster than the command applied now: a faster command must promise more
-    than it. None: the model's own (0: none).
+    than it. None: the model's own (0: none). With ``max_alpha_step`` it chooses, by the same rule,
+    among the candidates whose alpha is within that of the command applied now. None: the model's
+    own (no limit unless stored).
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
                  on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
                  hold: bool | None = None, fall_gate: float | None = None, fall_cost: float | None = None,
-                 speedup_after: int | None = None, speedup_cost: float | None = None) -> None:
+                 speedup_after: int | None = None, speedup_cost: float | None = None,
+                 max_alpha_step: float | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
         self.fall_cost = fall_cost  # None: the model's own
         self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
@@ -170,6 +173,8 @@ class CartPolicy:
         self.fall_gate = fall_gate
         self.speedup_after = model.speedup_after if speedup_after is None else int(speedup_after)
         self.speedup_cost = float(model.speedup_cost if speedup_cost is None else speedup_cost)
+        step = model.max_alpha_step if max_alpha_step is None else max_alpha_step
+        self.max_alpha_step = None if step is None else float(step)
         if self.speedup_cost > 0 and not model.heads:
             raise ConfigError("eval.speedup_cost: the model has no gain head (model.loss.gain_weight=0), so it "
                               "predicts no cost to add the toll to; leave eval.speedup_cost unset")
@@ -187,11 +192,20 @@ class CartPolicy:
     def _kept(self) -> torch.Tensor | None:
         return torch.tensor([self._current], device=self.model.device) if self.hold else None
 
-    def _tolled(self, outputs: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        """``outputs`` with ``speedup_cost`` added to the predicted cost of each faster candidate."""
+    def _restricted(self, outputs: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """``outputs`` with ``speedup_cost`` added to the predicted cost of each faster candidate and,
+        under ``max_alpha_step``, every candidate out of reach priced out (a finite price: the rule
+        subtracts its reference's cost, which may be out of reach too)."""
         first = self.model.sequences[:, 0, 0]
-        faster = (first > first[self._current] + 1e-6).to(outputs["advantage"].dtype)
-        return {**outputs, "advantage": outputs["advantage"] + self.speedup_cost * faster}
+        now = first[self._current]
+        extra = self.speedup_cost * (first > now + 1e-6).float()
+        if self.max_alpha_step is not None:
+            extra = extra + _OUT_OF_REACH * ((first - now).abs() > self.max_alpha_step + 1e-6).float()
+        out = dict(outputs)
+        if "advantage" in out:
+            out["advantage"] = out["advantage"] + extra.to(out["advantage"])
+        out["score"] = out["score"] - extra.to(out["score"])  # a model without the heads ranks by score
+        return out
 
     def _delayed(self, k: int) -> int:
         """``k``, or the command applied now while a faster one has been chosen on fewer than
@@ -213,8 +227,8 @@ class CartPolicy:
             context = self.model.context(batch, mask_exteroception=blind)
             chosen, outputs = self.model.choose(context, self.margin, self._kept(), self.fall_gate,
                                                 self.fall_cost)
-            if self.speedup_cost > 0:  # the same rule on the tolled costs
-                chosen = apply_rule(self.model, self._tolled(outputs), self.margin, self._kept(), self.fall_gate,
+            if self.speedup_cost > 0 or self.max_alpha_step is not None:  # the same rule on the restricted costs
+                chosen = apply_rule(self.model, self._restricted(outputs), self.margin, self._kept(), self.fall_gate,
                                     self.fall_cost)
             k = self._delayed(int(chosen[0]))
             self.last_outputs = outputs
@@ -225,9 +239,13 @@ class CartPolicy:
                 normal, masked = (other, context) if blind else (context, other)
                 self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy()))
         alpha, dh = self.model.sequences[k, 0].tolist()
-        if self.hold or self.speedup_after > 1 or self.speedup_cost > 0:  # each compares with the command now
+        if self.hold or self.speedup_after > 1 or self.speedup_cost > 0 or self.max_alpha_step is not None:
+            # each compares with the command applied now
             self._current = constant_candidate(self.model.sequences, alpha, dh)
         return float(alpha), float(dh), k
+
+
+_OUT_OF_REACH = 1e6  # J: a candidate the alpha step limit rules out
 
 
 def constant_candidate(sequences: torch.Tensor, alpha: float, dh: float) -> int:
@@ -249,25 +267,27 @@ MODEL_BASED = ("cart", "blind", "vision_only")
 
 def selection_rule(eval_cfg) -> dict:
     """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost, speedup_after,
-    speedup_cost), as make_policy takes it."""
+    speedup_cost, max_alpha_step), as make_policy takes it."""
     margin, gate = eval_cfg.margin, eval_cfg.fall_gate
     hold, price, after = eval_cfg.get("hold"), eval_cfg.get("fall_cost"), eval_cfg.get("speedup_after")
-    toll = eval_cfg.get("speedup_cost")
+    toll, step = eval_cfg.get("speedup_cost"), eval_cfg.get("max_alpha_step")
     return {"margin": None if margin is None else float(margin), "hold": None if hold is None else bool(hold),
             "fall_gate": None if gate is None else float(gate), "fall_cost": None if price is None else float(price),
             "speedup_after": None if after is None else int(after),
-            "speedup_cost": None if toll is None else float(toll)}
+            "speedup_cost": None if toll is None else float(toll),
+            "max_alpha_step": None if step is None else float(step)}
 
 
 def applied_rule(model: CARTModule, eval_cfg) -> dict:
     """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin, hold,
-    fall cost, speed-up delay and speed-up cost."""
+    fall cost, speed-up delay, speed-up cost and alpha step limit."""
     rule = selection_rule(eval_cfg)
     return {"margin": model.margin if rule["margin"] is None else rule["margin"],
             "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"],
             "fall_cost": model.fall_cost if rule["fall_cost"] is None else rule["fall_cost"],
             "speedup_after": model.speedup_after if rule["speedup_after"] is None else rule["speedup_after"],
-            "speedup_cost": model.speedup_cost if rule["speedup_cost"] is None else rule["speedup_cost"]}
+            "speedup_cost": model.speedup_cost if rule["speedup_cost"] is None else rule["speedup_cost"],
+            "max_alpha_step": model.max_alpha_step if rule["max_alpha_step"] is None else rule["max_alpha_step"]}
 
 
 LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
@@ -296,7 +316,8 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
                 margin: float | None = None, hold: bool | None = None, fall_gate: float | None = None,
                 fall_cost: float | None = None, speedup_after: int | None = None,
-                speedup_cost: float | None = None, look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
+                speedup_cost: float | None = None, max_alpha_step: float | None = None,
+                look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -315,6 +336,6 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
         return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate, fall_cost=fall_cost,
-                          speedup_after=speedup_after, speedup_cost=speedup_cost)
+                          speedup_after=speedup_after, speedup_cost=speedup_cost, max_alpha_step=max_alpha_step)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

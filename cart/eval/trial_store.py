@@ -24,7 +24,7 @@ FINGERPRINT_FILE = "evaluation.json"
 # eval keys that choose which trials run or how they are summarised, not what a trial does
 _SELECTION_KEYS = ("trials", "methods", "terrains", "difficulties", "workers", "bootstrap", "checkpoints", "margin",
                    "noise", "hold", "fall_gate", "fall_cost", "speedup_after",
-                   "speedup_cost", "look_commands")
+                   "speedup_cost", "max_alpha_step", "look_commands")
 
 
 _TRIAL_DATA_KEYS = ("warmup_decisions",)  # the data keys a closed-loop trial reads (cart.eval.runner)
@@ -58,8 +58,8 @@ def fingerprint(cfg: DictConfig) -> str:
 
 def model_digests(cfg: DictConfig) -> dict[str, str]:
     """sha256 of each model-based method's checkpoint, plus the decision rule it runs with where
-    ``eval.margin``, ``eval.hold``, ``eval.fall_gate``, ``eval.fall_cost``, ``eval.speedup_after`` or
-    ``eval.speedup_cost`` set one: its trials are only reused for the same."""
+    ``eval.margin``, ``eval.hold``, ``eval.fall_gate``, ``eval.fall_cost``, ``eval.speedup_after``,
+    ``eval.speedup_cost`` or ``eval.max_alpha_step`` set one: its trials are only reused for the same."""
     rule = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
     hold = cfg.eval.get("hold")  # null: the checkpoint's own rule, which its digest covers
     rule += "" if hold is None else (":hold" if hold else ":no_hold")
@@ -67,6 +67,7 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
     rule += "" if cfg.eval.get("fall_cost") is None else f":fall_cost={float(cfg.eval.fall_cost):g}"
     rule += "" if cfg.eval.get("speedup_after") is None else f":speedup_after={int(cfg.eval.speedup_after)}"
     rule += "" if cfg.eval.get("speedup_cost") is None else f":speedup_cost={float(cfg.eval.speedup_cost):g}"
+    rule += "" if cfg.eval.get("max_alpha_step") is None else f":max_alpha_step={float(cfg.eval.max_alpha_step):g}"
     out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + rule
            for m in cfg.eval.methods if m in MODEL_BASED}
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not

@@ -271,7 +271,8 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
     tables = {m: paradox.command_table(rows) for m, rows in by_method.items()}
     out = {"oracle_commands": {k: v["command"] for k, v in tables.get("oracle", {}).items()},
            "command_tables": tables,
-           "methods": {m: paradox.method_metrics(rows) for m, rows in by_method.items()}}
+           "methods": {m: paradox.method_metrics(rows) for m, rows in by_method.items()},
+           "fall_hazard": {m: paradox.fall_hazard(rows) for m, rows in by_method.items()}}
     spans = np.ptp(sequences.reshape(-1, 2), axis=0)
     out["feel_following"] = {m: paradox.feel_following(t, *spans) for m, t in tables.items()
                              if m in ("cart", "vision_only", "oracle")}

@@ -59,6 +59,7 @@ class CARTModule(L.LightningModule):
         self.hold = False  # whether that margin protects the command applied now (the rule it was chosen under)
         self.speedup_after = 1  # decisions a faster command must be chosen in a row (load_model: the stored one)
         self.speedup_cost = 0.0  # J a faster command must promise over the one applied now (load_model: stored)
+        self.max_alpha_step: float | None = None  # the most alpha may change per decision; None: no limit
         self.optimizer_factory = optimizer
         self.ext_dropout = float(ext_dropout)
         self._generator = torch.Generator().manual_seed(int(seed))

@@ -42,6 +42,7 @@ class ModelEnsemble(nn.Module):
         self.fusion = None  # no single vision part in the joint context (replay's vision-only analysis skips it)
         # load_model sets the ensemble's own rule
         self.margin, self.hold, self.speedup_after, self.speedup_cost = 0.0, False, 1, 0.0
+        self.max_alpha_step: float | None = None
 
     @property
     def device(self) -> torch.device:

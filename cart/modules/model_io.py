@@ -246,8 +246,8 @@ def load_model(path: str | Path) -> tuple[CARTModule | ModelEnsemble, ModelCard]
 
 
 def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path: str | Path) -> None:
-    """The stored margin, hold rule and (where one was chosen) fall cost, speed-up delay and speed-up
-    cost, checked, onto ``model``."""
+    """The stored margin, hold rule and (where one was chosen) fall cost, speed-up delay, speed-up
+    cost and alpha step limit, checked, onto ``model``."""
     def non_negative(key: str, value) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
             raise CheckpointError(f"ckpt: {path}: card.selection.{key}={value!r} must be a number >= 0")
@@ -265,6 +265,10 @@ def _apply_selection(model: CARTModule | ModelEnsemble, selection: Mapping, path
         raise CheckpointError(f"ckpt: {path}: card.selection.speedup_after={after!r} must be a whole number >= 1")
     model.speedup_after = after
     model.speedup_cost = non_negative("speedup_cost", selection.get("speedup_cost", 0.0))
+    step = selection.get("max_alpha_step")
+    if step is not None and (isinstance(step, bool) or not isinstance(step, (int, float)) or step <= 0):
+        raise CheckpointError(f"ckpt: {path}: card.selection.max_alpha_step={step!r} must be a number > 0 or null")
+    model.max_alpha_step = None if step is None else float(step)
 
 
 # -- ensembles ------------------------------------------------------------------------------------

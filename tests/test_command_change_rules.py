@@ -1,8 +1,10 @@
 # ruff: noqa: I001  (cart must be imported before mujoco)
-"""The speed-up delay (``eval.speedup_after``: CART applies a faster command only once the model
-has chosen a faster one on n decisions in a row) and the speed-up cost (``eval.speedup_cost``: a
-faster command must promise that many J more); both slow down at once, and each is keyed, passed,
-stored and read back like the rest of the selection rule."""
+"""Rules on how CART's command may change from the one applied now: the speed-up delay
+(``eval.speedup_after``: a faster command applies only once the model has chosen a faster one on
+n decisions in a row), the speed-up cost (``eval.speedup_cost``: a faster command must promise
+that many J more; both slow down at once) and the alpha step limit (``eval.max_alpha_step``: the
+best candidate within reach). Each is keyed, passed, stored and read back like the rest of the
+selection rule."""
 
 from __future__ import annotations
 
@@ -37,6 +39,7 @@ class Scripted(torch.nn.Module):
         self.register_buffer("sequences", SEQS)
         self.nominal_index, self.margin, self.fall_cost = LIBRARY.nominal_index, 0.0, 5.0
         self.hold, self.speedup_after, self.speedup_cost, self.heads = False, 1, 0.0, True
+        self.max_alpha_step = None
         self.script, self.w = list(script), torch.nn.Parameter(torch.zeros(1))
 
     @property
@@ -112,6 +115,14 @@ def test_a_faster_command_must_promise_more_than_the_speedup_cost():
     assert drive(CartPolicy(Predicting([{0.6: -0.01}, {0.6: 0.0}])), 2) == [0.6, nominal]
 
 
+def test_the_step_limit_chooses_the_best_candidate_within_reach_both_ways():
+    # 0.6 first (nominal 1.0 -> 0.6 is a step of 0.4: out of reach of 0.2, so 0.8, the best within reach)
+    script = [{0.6: -0.2, 0.8: -0.1}, {0.6: -0.2, 0.8: -0.1}, {1.2: -0.3, 1.0: -0.2, 0.8: -0.1}]
+    assert drive(CartPolicy(Predicting(list(script))), 3) == [0.6, 0.6, 1.2]  # no limit: every best
+    assert drive(CartPolicy(Predicting(list(script)), max_alpha_step=0.2), 3) == [0.8, 0.6, 0.8]
+    assert drive(CartPolicy(Predicting(list(script)), max_alpha_step=0.4), 3) == [0.6, 0.6, 1.0]
+
+
 def test_a_speedup_cost_needs_a_model_that_predicts_costs():
     model = Scripted([])
     model.heads = False
@@ -126,16 +137,22 @@ def test_the_evaluation_passes_the_delay_and_the_model_stores_its_own(tmp_path, 
     cfg = compose("evaluate")
     assert selection_rule(cfg.eval)["speedup_after"] is None and applied_rule(model, cfg.eval)["speedup_after"] == 1
     assert selection_rule(cfg.eval)["speedup_cost"] is None and applied_rule(model, cfg.eval)["speedup_cost"] == 0.0
-    cfg.eval.speedup_after, cfg.eval.speedup_cost = 3, 0.05
+    assert applied_rule(model, cfg.eval)["max_alpha_step"] is None  # no limit
+    cfg.eval.speedup_after, cfg.eval.speedup_cost, cfg.eval.max_alpha_step = 3, 0.05, 0.2
     policy = make_policy("cart", LIBRARY, model, **selection_rule(cfg.eval))
-    assert (policy.speedup_after, policy.speedup_cost) == (3, 0.05)
+    assert (policy.speedup_after, policy.speedup_cost, policy.max_alpha_step) == (3, 0.05, 0.2)
     ckpt = tmp_path / "model.pt"
     shutil.copy(trained_checkpoint, ckpt)
-    set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 2, "speedup_cost": 0.03})
+    set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 2, "speedup_cost": 0.03,
+                         "max_alpha_step": 0.2})
     stored = load_model(ckpt)[0]
-    assert (stored.speedup_after, stored.speedup_cost) == (2, 0.03) and CartPolicy(stored).speedup_cost == 0.03
+    assert (stored.speedup_after, stored.speedup_cost, stored.max_alpha_step) == (2, 0.03, 0.2)
+    assert CartPolicy(stored).max_alpha_step == 0.2
     set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 0})
     with pytest.raises(CheckpointError, match=r"card.selection.speedup_after=0 must be a whole number >= 1"):
+        load_model(ckpt)
+    set_selection(ckpt, {"margin": 0.0, "hold": False, "max_alpha_step": 0})
+    with pytest.raises(CheckpointError, match=r"card.selection.max_alpha_step=0 must be a number > 0 or null"):
         load_model(ckpt)
     set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_cost": -0.1})
     with pytest.raises(CheckpointError, match=r"card.selection.speedup_cost=-0.1 must be a number >= 0"):
