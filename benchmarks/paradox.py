@@ -82,7 +82,10 @@ def pooled(directions: dict) -> dict:
             "methods": methods,
             # every direction runs with the same overrides, so with the same rule
             "selection_rule": next((d["selection_rule"] for d in directions.values() if "selection_rule" in d), None),
-            "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")}}
+            # each model's rule as it ran (its own stored one where the overrides leave it unset)
+            "applied_rules": next((d["applied_rules"] for d in directions.values() if "applied_rules" in d), None),
+            "paired": {name: d["paired"] for name, d in directions.items() if d.get("paired")},
+            "fall_hazard": {name: d["fall_hazard"] for name, d in directions.items() if d.get("fall_hazard")}}
 
 
 def study_command(stem: str, terrain: str, overrides: list[str], out: Path) -> list[str]:

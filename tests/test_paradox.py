@@ -275,7 +275,9 @@ def test_paradox_benchmark_pools_the_courses():
                 "best_command_contrasts": [{"surfaces": ["grass/grass", "grass/rubble"]}],
                 "switch_fraction": fraction, "switch_visits": visits, "feel_following": {"cart": {"x/y": following}},
                 "feel_share": following, "held_visits": visits,
-                "methods": {"cart": {"time": 10.0 * visits, "fell": 0.5}}}
+                "methods": {"cart": {"time": 10.0 * visits, "fell": 0.5}},
+                "applied_rules": {"cart": {"max_alpha_step": 0.2}},
+                "fall_hazard": {"cart": {"grass": {"1->1": {"decisions": visits, "falls": 0, "rate": 0.0}}}}}
 
     pooled = bench.pooled({"a": course(10, [1.0, 0.04], 1.0, 1, 0.2), "b": course(30, [0.6, 0.0], 0.5, 3, 0.9)})
     assert pooled["oracle_best_commands"] == {"grass/grass": [0.6, 0.0]}  # the course with more decisions there
@@ -283,6 +285,8 @@ def test_paradox_benchmark_pools_the_courses():
     assert pooled["feel_share"] == pytest.approx((0.2 * 1 + 0.9 * 3) / 4) and pooled["look_share"] is None
     assert len(pooled["best_command_contrasts"]) == 2 and pooled["feel_following"]["cart"] == {"x/y": 0.9}
     assert pooled["methods"]["cart"] == {"time": 20.0, "fell": 0.5}
+    assert pooled["applied_rules"] == {"cart": {"max_alpha_step": 0.2}}  # every course runs the same rules
+    assert pooled["fall_hazard"]["b"]["cart"]["grass"]["1->1"]["decisions"] == 3  # per course, as it was driven
 
 
 def test_paradox_benchmark_reads_look_onlys_table_from_a_result_file(tmp_path, monkeypatch):
