@@ -144,6 +144,7 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
             self.register_buffer("sequences", seqs)
             self.nominal_index, self.margin, self.fall_cost = library.nominal_index, 0.015, 5.0
             self.hold, self.speedup_after, self.speedup_cost = False, 1, 0.0  # the stored rule (load_model: the card)
+            self.max_alpha_step = None
             self.best, self.held, self.w = best, held, torch.nn.Parameter(torch.zeros(1))
 
         @property
