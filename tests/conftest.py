@@ -81,6 +81,26 @@ class FirstToken(torch.nn.Module):
         return tokens[0]
 
 
+class ScriptedModel(torch.nn.Module):
+    """A stand-in for a trained model in CartPolicy tests: the library's sequences, the paper's
+    decision rule (no hold, no speed-up delay or cost, no step limit) and a context that ignores
+    the observation; a subclass's ``choose`` says what it picks."""
+
+    def __init__(self, sequences: torch.Tensor, nominal_index: int, margin: float = 0.0) -> None:
+        super().__init__()
+        self.register_buffer("sequences", sequences)
+        self.nominal_index, self.margin, self.fall_cost, self.heads = nominal_index, margin, 5.0, True
+        self.hold, self.speedup_after, self.speedup_cost, self.max_alpha_step = False, 1, 0.0, None
+        self.w = torch.nn.Parameter(torch.zeros(1))
+
+    @property
+    def device(self):
+        return self.w.device
+
+    def context(self, batch, mask_exteroception=False):
+        return torch.zeros(1, 4)
+
+
 SMALL = ["task.image_height=24", "task.image_width=32", "tss.seq_len=1", "study.workers=1", "eval.workers=1"]
 
 

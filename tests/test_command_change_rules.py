@@ -25,29 +25,18 @@ from cart.errors import ConfigError
 from cart.modules.selection import select
 from cart.tss import build_library
 
-from conftest import compose
+from conftest import ScriptedModel, compose
 
 LIBRARY = build_library(OmegaConf.to_object(OmegaConf.structured(TssConfig)))
 SEQS = torch.from_numpy(LIBRARY.sequences)
 
 
-class Scripted(torch.nn.Module):
+class Scripted(ScriptedModel):
     """Chooses the constant candidate of the next alpha in ``script`` at dh 0, one per decision."""
 
-    def __init__(self, script: list[float]) -> None:
-        super().__init__()
-        self.register_buffer("sequences", SEQS)
-        self.nominal_index, self.margin, self.fall_cost = LIBRARY.nominal_index, 0.0, 5.0
-        self.hold, self.speedup_after, self.speedup_cost, self.heads = False, 1, 0.0, True
-        self.max_alpha_step = None
-        self.script, self.w = list(script), torch.nn.Parameter(torch.zeros(1))
-
-    @property
-    def device(self):
-        return self.w.device
-
-    def context(self, batch, mask_exteroception=False):
-        return torch.zeros(1, 4)
+    def __init__(self, script: list) -> None:
+        super().__init__(SEQS, LIBRARY.nominal_index)
+        self.script = list(script)
 
     def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
         k = constant_candidate(self.sequences, self.script.pop(0), 0.0)

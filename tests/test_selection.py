@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import torch
-from conftest import FirstToken
+from conftest import FirstToken, ScriptedModel
 
 from cart.modules.cart_module import CARTModule
 from cart.modules.losses import robust_standardise, standardise
@@ -137,22 +137,11 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
     ramps = [i for i in range(len(seqs)) if not (seqs[i] == seqs[i, :1]).all()]
     assert ramps and k not in ramps  # a ramp that starts at (0.8, 0.04) is not the held command
 
-    class Scripted(torch.nn.Module):
+    class Scripted(ScriptedModel):
         """Predicts candidate ``best`` 0.03 J better than nominal and its constant 0.02 J better."""
         def __init__(self, best: int, held: int) -> None:
-            super().__init__()
-            self.register_buffer("sequences", seqs)
-            self.nominal_index, self.margin, self.fall_cost = library.nominal_index, 0.015, 5.0
-            self.hold, self.speedup_after, self.speedup_cost = False, 1, 0.0  # the stored rule (load_model: the card)
-            self.max_alpha_step = None
-            self.best, self.held, self.w = best, held, torch.nn.Parameter(torch.zeros(1))
-
-        @property
-        def device(self):
-            return self.w.device
-
-        def context(self, batch, mask_exteroception=False):
-            return torch.zeros(1, 4)
+            super().__init__(seqs, library.nominal_index, margin=0.015)
+            self.best, self.held = best, held
 
         def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
             a = torch.zeros(1, len(seqs))
