@@ -74,9 +74,8 @@ def main(argv: list[str]) -> dict:
     tolls = _numbers("speedup_costs", tolls_text)
     if any(c < 0 for c in tolls):
         raise ConfigError(f"speedup_costs={tolls_text}: every speed-up cost must be >= 0 (J units)")
-    steps = [None if x == "none" else x for x in steps_text.split(",")]
-    steps = [None if x is None else _numbers("alpha_steps", x)[0] for x in steps]
-    if not steps_text or any(x is not None and x <= 0 for x in steps):
+    steps = [None if x == "none" else _numbers("alpha_steps", x)[0] for x in steps_text.split(",")]
+    if any(x is not None and x <= 0 for x in steps):
         raise ConfigError(f"alpha_steps={steps_text}: none or numbers > 0 (the most alpha may change per decision)")
     trials = int(trials_text)
     ckpt = Path(ckpt_text)

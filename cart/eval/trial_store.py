@@ -56,18 +56,21 @@ def fingerprint(cfg: DictConfig) -> str:
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 
 
+# the rule's numeric eval keys, in the order their values enter a trial key (eval key, label)
+_RULE_NUMBERS = (("fall_gate", "gate"), ("fall_cost", "fall_cost"), ("speedup_after", "speedup_after"),
+                 ("speedup_cost", "speedup_cost"), ("max_alpha_step", "max_alpha_step"))
+
+
 def model_digests(cfg: DictConfig) -> dict[str, str]:
     """sha256 of each model-based method's checkpoint, plus the decision rule it runs with where
-    ``eval.margin``, ``eval.hold``, ``eval.fall_gate``, ``eval.fall_cost``, ``eval.speedup_after``,
-    ``eval.speedup_cost`` or ``eval.max_alpha_step`` set one: its trials are only reused for the same."""
+    ``eval.margin``, ``eval.hold`` or one of ``_RULE_NUMBERS`` set one: its trials are only reused for
+    the same. Null keys are the checkpoint's own rule, which its digest covers."""
     rule = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
-    hold = cfg.eval.get("hold")  # null: the checkpoint's own rule, which its digest covers
+    hold = cfg.eval.get("hold")
     rule += "" if hold is None else (":hold" if hold else ":no_hold")
-    rule += "" if cfg.eval.get("fall_gate") is None else f":gate={float(cfg.eval.fall_gate):g}"
-    rule += "" if cfg.eval.get("fall_cost") is None else f":fall_cost={float(cfg.eval.fall_cost):g}"
-    rule += "" if cfg.eval.get("speedup_after") is None else f":speedup_after={int(cfg.eval.speedup_after)}"
-    rule += "" if cfg.eval.get("speedup_cost") is None else f":speedup_cost={float(cfg.eval.speedup_cost):g}"
-    rule += "" if cfg.eval.get("max_alpha_step") is None else f":max_alpha_step={float(cfg.eval.max_alpha_step):g}"
+    for key, label in _RULE_NUMBERS:
+        value = cfg.eval.get(key)
+        rule += "" if value is None else f":{label}={float(value):g}"
     out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + rule
            for m in cfg.eval.methods if m in MODEL_BASED}
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not
