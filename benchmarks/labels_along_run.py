@@ -115,13 +115,13 @@ def main(argv: list[str]) -> dict:
     tss = OmegaConf.to_object(cfg.tss)
     library = build_library(tss)
     labels = library if horizon is None else build_library(replace(tss, seq_len=horizon))
-    policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", **selection_rule(cfg.eval)), labels)
+    policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", rule=selection_rule(cfg.eval)), labels)
     row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions))
     rows = with_surfaces(policy.rows, row)
     result = write_result(stem, {"command": " ".join(["python", "benchmarks/labels_along_run.py", *argv]),
                                  "terrain": str(cfg.terrain.name), "seed": seed,
-                                 "selection_rule": selection_rule(cfg.eval), "success": bool(row["success"]),
+                                 "selection_rule": selection_rule(cfg.eval).as_dict(), "success": bool(row["success"]),
                                  "distance": float(row["distance"]), "label_seq_len": labels.seq_len,
                                  "commands": policy.commands, "surfaces": surface_summary(rows, policy.commands),
                                  "decisions": rows})

@@ -84,7 +84,7 @@ class FirstToken(torch.nn.Module):
 class ScriptedModel(torch.nn.Module):
     """A stand-in for a trained model in CartPolicy tests: the library's sequences, the paper's
     decision rule (no hold, no speed-up delay or cost, no step limit) and a context that ignores
-    the observation; a subclass's ``choose`` says what it picks."""
+    the observation; a subclass's ``predict`` says what it predicts, and the policy's rule chooses."""
 
     def __init__(self, sequences: torch.Tensor, nominal_index: int, margin: float = 0.0) -> None:
         super().__init__()

@@ -20,9 +20,10 @@ from omegaconf import OmegaConf
 import cart.eval.policies as policies
 from cart.config.schema import TssConfig
 from cart.eval.policies import CartPolicy, applied_rule, constant_candidate, make_policy, selection_rule
+from cart.eval.trial_store import rule_key
 from cart.modules.model_io import CheckpointError, load_model, set_selection
 from cart.errors import ConfigError
-from cart.modules.selection import select
+from cart.modules.selection import SelectionRule
 from cart.tss import build_library
 
 from conftest import ScriptedModel, compose
@@ -38,9 +39,10 @@ class Scripted(ScriptedModel):
         super().__init__(SEQS, LIBRARY.nominal_index)
         self.script = list(script)
 
-    def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
-        k = constant_candidate(self.sequences, self.script.pop(0), 0.0)
-        return torch.tensor([k]), {"score": torch.zeros(1, len(self.sequences))}
+    def predict(self, context):
+        a = torch.zeros(1, len(self.sequences))  # the scripted candidate 1 J cheaper than every other
+        a[0, constant_candidate(self.sequences, self.script.pop(0), 0.0)] = -1.0
+        return {"score": -a, "advantage": a - a[0, self.nominal_index], "fall_logit": torch.full_like(a, -10.0)}
 
 
 class Predicting(Scripted):
@@ -48,14 +50,13 @@ class Predicting(Scripted):
     (``script``: one {alpha: J} per decision; every other candidate but the nominal costs 1 J more) and chooses by
     the project's rule."""
 
-    def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
+    def predict(self, context):
         costs = self.script.pop(0)
         a = torch.ones(1, len(self.sequences))
         a[0, self.nominal_index] = 0.0  # advantages are over the nominal command
         for alpha, cost in costs.items():
             a[0, constant_candidate(self.sequences, alpha, 0.0)] = cost
-        out = {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -10.0)}
-        return select(out, self.nominal_index, 0.0 if margin is None else margin, 0.0, keep, gate), out
+        return {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -10.0)}
 
 
 class Episode:
@@ -77,15 +78,17 @@ def test_a_faster_command_waits_for_n_choices_in_a_row_and_slowing_down_is_at_on
     script = [0.6, 0.8, 0.6, 0.8, 0.8, 1.0, 0.6]
     assert drive(CartPolicy(Scripted(script)), 7) == script  # delay 1: the paper's rule, every choice applies
     # delay 2: 0.6 at once; a lone 0.8 is ignored; 0.8 twice applies on the second; 1.0 once is ignored
-    assert drive(CartPolicy(Scripted(script), speedup_after=2), 7) == [0.6, 0.6, 0.6, 0.6, 0.8, 0.8, 0.6]
+    delay2 = CartPolicy(Scripted(script), rule=SelectionRule(speedup_after=2))
+    assert drive(delay2, 7) == [0.6, 0.6, 0.6, 0.6, 0.8, 0.8, 0.6]
     # delay 3: 0.8, 0.8, 1.0 are three faster choices in a row; the third applies, as chosen
-    assert drive(CartPolicy(Scripted(script), speedup_after=3), 7) == [0.6, 0.6, 0.6, 0.6, 0.6, 1.0, 0.6]
+    delay3 = CartPolicy(Scripted(script), rule=SelectionRule(speedup_after=3))
+    assert drive(delay3, 7) == [0.6, 0.6, 0.6, 0.6, 0.6, 1.0, 0.6]
 
 
 def test_the_delay_restarts_with_each_episode_from_the_nominal_command():
     nominal_alpha = float(SEQS[LIBRARY.nominal_index, 0, 0])
     faster = round(nominal_alpha + 0.2, 2)
-    policy = CartPolicy(Scripted([0.6, 0.8, faster, faster]), speedup_after=2)
+    policy = CartPolicy(Scripted([0.6, 0.8, faster, faster]), rule=SelectionRule(speedup_after=2))
     assert drive(policy, 2) == [0.6, 0.6]
     # a new episode starts from the nominal: one faster choice waits, the second applies
     assert drive(policy, 2, Episode()) == [nominal_alpha, faster]
@@ -97,10 +100,11 @@ def test_a_faster_command_must_promise_more_than_the_speedup_cost():
     script = [{0.8: -0.1, 0.6: -0.05}, {0.8: -0.1, 0.6: -0.11}, {0.8: -0.11, 0.6: -0.10},
               {0.8: -0.13, 0.6: -0.10}]
     assert drive(CartPolicy(Predicting(list(script))), 4) == [0.8, 0.6, 0.8, 0.8]  # no toll: every best
-    assert drive(CartPolicy(Predicting(list(script)), speedup_cost=0.02), 4) == [0.8, 0.6, 0.6, 0.8]
+    toll = SelectionRule(speedup_cost=0.02)
+    assert drive(CartPolicy(Predicting(list(script)), rule=toll), 4) == [0.8, 0.6, 0.6, 0.8]
     # the toll also weighs the nominal command when it is faster than the one applied now
     nominal = round(float(SEQS[LIBRARY.nominal_index, 0, 0]), 2)
-    assert drive(CartPolicy(Predicting([{0.6: -0.01}, {0.6: 0.0}]), speedup_cost=0.02), 2) == [0.6, 0.6]
+    assert drive(CartPolicy(Predicting([{0.6: -0.01}, {0.6: 0.0}]), rule=toll), 2) == [0.6, 0.6]
     assert drive(CartPolicy(Predicting([{0.6: -0.01}, {0.6: 0.0}])), 2) == [0.6, nominal]
 
 
@@ -108,35 +112,35 @@ def test_the_step_limit_chooses_the_best_candidate_within_reach_both_ways():
     # 0.6 first (nominal 1.0 -> 0.6 is a step of 0.4: out of reach of 0.2, so 0.8, the best within reach)
     script = [{0.6: -0.2, 0.8: -0.1}, {0.6: -0.2, 0.8: -0.1}, {1.2: -0.3, 1.0: -0.2, 0.8: -0.1}]
     assert drive(CartPolicy(Predicting(list(script))), 3) == [0.6, 0.6, 1.2]  # no limit: every best
-    assert drive(CartPolicy(Predicting(list(script)), max_alpha_step=0.2), 3) == [0.8, 0.6, 0.8]
-    assert drive(CartPolicy(Predicting(list(script)), max_alpha_step=0.4), 3) == [0.6, 0.6, 1.0]
+    assert drive(CartPolicy(Predicting(list(script)), rule=SelectionRule(max_alpha_step=0.2)), 3) == [0.8, 0.6, 0.8]
+    assert drive(CartPolicy(Predicting(list(script)), rule=SelectionRule(max_alpha_step=0.4)), 3) == [0.6, 0.6, 1.0]
 
 
 def test_a_speedup_cost_needs_a_model_that_predicts_costs():
     model = Scripted([])
     model.heads = False
     with pytest.raises(ConfigError, match=r"eval.speedup_cost: the model has no gain head"):
-        CartPolicy(model, speedup_cost=0.02)
-    assert CartPolicy(model).speedup_cost == 0.0
+        CartPolicy(model, rule=SelectionRule(speedup_cost=0.02))
+    assert CartPolicy(model).rule.speedup_cost == 0.0
 
 
 def test_the_evaluation_passes_the_delay_and_the_model_stores_its_own(tmp_path, trained_checkpoint):
     model, _ = load_model(trained_checkpoint)
     assert model.speedup_after == 1  # unset in the card: at once
     cfg = compose("evaluate")
-    assert selection_rule(cfg.eval)["speedup_after"] is None and applied_rule(model, cfg.eval)["speedup_after"] == 1
-    assert selection_rule(cfg.eval)["speedup_cost"] is None and applied_rule(model, cfg.eval)["speedup_cost"] == 0.0
-    assert applied_rule(model, cfg.eval)["max_alpha_step"] is None  # no limit
+    assert selection_rule(cfg.eval) == SelectionRule()  # every key unset: the model's own
+    own = applied_rule(model, cfg.eval)
+    assert (own.speedup_after, own.speedup_cost, own.max_alpha_step) == (1, 0.0, None)  # at once, no toll, no limit
     cfg.eval.speedup_after, cfg.eval.speedup_cost, cfg.eval.max_alpha_step = 3, 0.05, 0.2
-    policy = make_policy("cart", LIBRARY, model, **selection_rule(cfg.eval))
-    assert (policy.speedup_after, policy.speedup_cost, policy.max_alpha_step) == (3, 0.05, 0.2)
+    rule = make_policy("cart", LIBRARY, model, rule=selection_rule(cfg.eval)).rule
+    assert (rule.speedup_after, rule.speedup_cost, rule.max_alpha_step) == (3, 0.05, 0.2)
     ckpt = tmp_path / "model.pt"
     shutil.copy(trained_checkpoint, ckpt)
     set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 2, "speedup_cost": 0.03,
                          "max_alpha_step": 0.2})
     stored = load_model(ckpt)[0]
     assert (stored.speedup_after, stored.speedup_cost, stored.max_alpha_step) == (2, 0.03, 0.2)
-    assert CartPolicy(stored).max_alpha_step == 0.2
+    assert CartPolicy(stored).rule.max_alpha_step == 0.2
     set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_after": 0})
     with pytest.raises(CheckpointError, match=r"card.selection.speedup_after=0 must be a whole number >= 1"):
         load_model(ckpt)
@@ -146,3 +150,18 @@ def test_the_evaluation_passes_the_delay_and_the_model_stores_its_own(tmp_path, 
     set_selection(ckpt, {"margin": 0.0, "hold": False, "speedup_cost": -0.1})
     with pytest.raises(CheckpointError, match=r"card.selection.speedup_cost=-0.1 must be a number >= 0"):
         load_model(ckpt)
+
+
+def test_a_rule_takes_the_models_own_value_wherever_it_leaves_a_key_unset():
+    model = Scripted([])
+    model.margin, model.hold, model.max_alpha_step = 0.05, True, 0.2
+    rule = SelectionRule(margin=0.0, speedup_after=2).for_model(model)
+    assert rule == SelectionRule(margin=0.0, hold=True, fall_gate=None, fall_cost=5.0, speedup_after=2,
+                                 speedup_cost=0.0, max_alpha_step=0.2)
+    assert rule.tracks_command and rule.restricts and not SelectionRule.of(Scripted([])).tracks_command
+    # the trial key of an overridden rule: every set key in field order, the strings trial stores were keyed by
+    full = SelectionRule(margin=0.02, hold=False, fall_gate=0.3, fall_cost=10, speedup_after=2, speedup_cost=0.02,
+                         max_alpha_step=0.2)
+    assert rule_key(full) == (":margin=0.02:no_hold:gate=0.3:fall_cost=10:speedup_after=2:speedup_cost=0.02"
+                              ":max_alpha_step=0.2")
+    assert rule_key(SelectionRule()) == "" and rule_key(SelectionRule(hold=True)) == ":hold"

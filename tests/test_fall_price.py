@@ -37,13 +37,13 @@ def test_the_price_of_a_predicted_fall_changes_the_choice(trained_checkpoint):
 def test_the_evaluation_passes_the_price_to_the_policy(trained_checkpoint):
     model, _ = load_model(trained_checkpoint)
     cfg = compose("evaluate")
-    assert selection_rule(cfg.eval)["fall_cost"] is None  # unset: the model's own price
-    assert applied_rule(model, cfg.eval)["fall_cost"] == model.fall_cost
+    assert selection_rule(cfg.eval).fall_cost is None  # unset: the model's own price
+    assert applied_rule(model, cfg.eval).fall_cost == model.fall_cost
     cfg.eval.fall_cost = 20.0
     rule = selection_rule(cfg.eval)
-    assert rule["fall_cost"] == 20.0 and applied_rule(model, cfg.eval)["fall_cost"] == 20.0
+    assert rule.fall_cost == 20.0 and applied_rule(model, cfg.eval).fall_cost == 20.0
     library = build_library(cfg.tss)
-    assert make_policy("cart", library, model, **rule).fall_cost == 20.0
+    assert make_policy("cart", library, model, rule=rule).rule.fall_cost == 20.0
 
 
 def test_a_stored_price_is_the_models_own_and_a_bad_one_is_refused(tmp_path, trained_checkpoint):

@@ -10,7 +10,7 @@ from cart.modules.losses import robust_standardise, standardise
 from cart.modules.mesh import MeshEncoder
 from cart.modules.ranking import selection_metrics
 from cart.modules.scorer import Scorer
-from cart.modules.selection import select
+from cart.modules.selection import SelectionRule, select
 from cart.modules.sequence import SequenceEncoder
 
 
@@ -143,12 +143,10 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
             super().__init__(seqs, library.nominal_index, margin=0.015)
             self.best, self.held = best, held
 
-        def choose(self, context, margin=None, keep=None, gate=None, fall_cost=None):
+        def predict(self, context):
             a = torch.zeros(1, len(seqs))
             a[0, self.best], a[0, self.held] = -0.03, -0.02
-            out = {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -5.0)}
-            return select(out, self.nominal_index, self.margin if margin is None else margin, self.fall_cost, keep,
-                          gate), out
+            return {"score": -a, "advantage": a, "fall_logit": torch.full_like(a, -5.0)}
 
     class Episode:
         def observe(self):
@@ -161,7 +159,7 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
     policies.observation_batch = lambda obs: {}
     try:
         episode, rng = Episode(), np.random.default_rng(0)
-        held = CartPolicy(model, hold=True)
+        held = CartPolicy(model, rule=SelectionRule(hold=True))
         model.best, model.held = k, best  # first decision: the constant k is 0.03 better than nominal
         assert held.choose(episode, rng, False)[2] == k
         model.best, model.held = best, k  # then another is 0.01 better than holding k: below the margin
@@ -169,8 +167,8 @@ def test_a_cart_policy_with_hold_keeps_its_command_across_decisions():
         assert CartPolicy(model).choose(episode, rng, False)[2] == best  # against nominal it would switch
         assert held.choose(Episode(), rng, False)[2] == best  # a new episode starts from nominal again
         model.hold = True  # a model whose margin was chosen under hold runs hold unless told otherwise
-        assert CartPolicy(model).hold and not CartPolicy(model, hold=False).hold
+        assert CartPolicy(model).rule.hold and not CartPolicy(model, rule=SelectionRule(hold=False)).rule.hold
         model.hold = False
-        assert CartPolicy(model, hold=True).hold and not CartPolicy(model).hold
+        assert CartPolicy(model, rule=SelectionRule(hold=True)).rule.hold and not CartPolicy(model).rule.hold
     finally:
         policies.observation_batch = original

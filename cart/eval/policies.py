@@ -23,7 +23,7 @@ from cart.data.rollout import Brancher
 from cart.errors import ConfigError
 from cart.modules.cart_module import CARTModule
 from cart.modules.observation_batch import observation_batch
-from cart.modules.selection import apply_rule
+from cart.modules.selection import SelectionRule, select
 from cart.sim.state_noise import StateNoise
 from cart.tss import SequenceLibrary
 
@@ -146,36 +146,23 @@ class CartPolicy:
     sequence (the best score; with fall and gain heads, the lowest predicted expected cost,
     and the nominal unless the predicted gain exceeds the margin: cart.modules.selection).
 
-    ``on_decision`` (studies) receives a :class:`Decision` each time. With ``hold`` the margin
-    protects the command applied now (the constant candidate holding it) instead of the nominal:
-    a new command must promise more than the margin over keeping the current one. With
-    ``fall_gate`` it leaves that command only where the model predicts it falls with a higher
-    probability than the gate. ``fall_cost`` (J) prices a predicted fall; None: the model's own.
-    With ``speedup_after`` = n > 1 a command faster (higher alpha) than the one applied now is
-    applied only once the model has chosen a faster one on n decisions in a row; until then the
-    command applied now is kept. Slowing down is immediate. None: the model's own (1: at once).
-    ``speedup_cost`` (J, models with the gain head) is added to the predicted cost of every
-    candidate that starts faster than the command applied now: a faster command must promise more
-    than it. None: the model's own (0: none). With ``max_alpha_step`` it chooses, by the same rule,
-    among the candidates whose alpha is within that of the command applied now. None: the model's
-    own (no limit unless stored).
+    ``on_decision`` (studies) receives a :class:`Decision` each time. ``rule`` (a
+    :class:`SelectionRule`; unset keys: the model's own) says how the predicted costs become a
+    command. With ``hold`` the margin protects the command applied now (the constant candidate
+    holding it) instead of the nominal. With ``fall_gate`` it leaves that command only where the
+    model predicts it falls with a higher probability than the gate. With ``speedup_after`` = n > 1
+    a command faster (higher alpha) than the one applied now is applied only once the model has
+    chosen a faster one on n decisions in a row; slowing down is immediate. ``speedup_cost`` (J,
+    models with the gain head) is added to the predicted cost of every candidate that starts faster
+    than the command applied now. With ``max_alpha_step`` the same rule chooses among the candidates
+    whose alpha is within that of the command applied now.
     """
 
     def __init__(self, model: CARTModule, name: str = "cart",
-                 on_decision: Callable[[Decision], None] | None = None, margin: float | None = None,
-                 hold: bool | None = None, fall_gate: float | None = None, fall_cost: float | None = None,
-                 speedup_after: int | None = None, speedup_cost: float | None = None,
-                 max_alpha_step: float | None = None) -> None:
+                 on_decision: Callable[[Decision], None] | None = None, rule: SelectionRule | None = None) -> None:
         self.model, self.name, self.on_decision = model.eval(), name, on_decision
-        self.fall_cost = fall_cost  # None: the model's own
-        self.margin = margin  # None: the model's own (chosen on validation courses, stored with it)
-        self.hold = model.hold if hold is None else hold  # None: the rule its margin was chosen under
-        self.fall_gate = fall_gate
-        self.speedup_after = model.speedup_after if speedup_after is None else int(speedup_after)
-        self.speedup_cost = float(model.speedup_cost if speedup_cost is None else speedup_cost)
-        step = model.max_alpha_step if max_alpha_step is None else max_alpha_step
-        self.max_alpha_step = None if step is None else float(step)
-        if self.speedup_cost > 0 and not model.heads:
+        self.rule = (rule or SelectionRule()).for_model(model)  # unset keys: the model's own (stored with it)
+        if self.rule.speedup_cost and not model.heads:
             raise ConfigError("eval.speedup_cost: the model has no gain head (model.loss.gain_weight=0), so it "
                               "predicts no cost to add the toll to; leave eval.speedup_cost unset")
         self.last_scores: np.ndarray | None = None
@@ -190,7 +177,7 @@ class CartPolicy:
             self._episode, self._current, self._faster = episode, self.model.nominal_index, 0
 
     def _kept(self) -> torch.Tensor | None:
-        return torch.tensor([self._current], device=self.model.device) if self.hold else None
+        return torch.tensor([self._current], device=self.model.device) if self.rule.hold else None
 
     def _restricted(self, outputs: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """``outputs`` with ``speedup_cost`` added to the predicted cost of each faster candidate and,
@@ -198,9 +185,9 @@ class CartPolicy:
         subtracts its reference's cost, which may be out of reach too)."""
         first = self.model.sequences[:, 0, 0]
         now = first[self._current]
-        extra = self.speedup_cost * (first > now + 1e-6).float()
-        if self.max_alpha_step is not None:
-            extra = extra + _OUT_OF_REACH * ((first - now).abs() > self.max_alpha_step + 1e-6).float()
+        extra = self.rule.speedup_cost * (first > now + 1e-6).float()
+        if self.rule.max_alpha_step is not None:
+            extra = extra + _OUT_OF_REACH * ((first - now).abs() > self.rule.max_alpha_step + 1e-6).float()
         out = dict(outputs)
         if "advantage" in out:
             out["advantage"] = out["advantage"] + extra.to(out["advantage"])
@@ -210,11 +197,11 @@ class CartPolicy:
     def _delayed(self, k: int) -> int:
         """``k``, or the command applied now while a faster one has been chosen on fewer than
         ``speedup_after`` decisions in a row."""
-        if self.speedup_after == 1:
+        if self.rule.speedup_after == 1:
             return k
         faster = float(self.model.sequences[k, 0, 0]) > float(self.model.sequences[self._current, 0, 0]) + 1e-6
         self._faster = self._faster + 1 if faster else 0
-        if faster and self._faster < self.speedup_after:
+        if faster and self._faster < self.rule.speedup_after:
             return self._current
         self._faster = 0
         return k
@@ -225,11 +212,9 @@ class CartPolicy:
         batch = {k: v.to(self.model.device) for k, v in observation_batch(obs).items()}
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
-            chosen, outputs = self.model.choose(context, self.margin, self._kept(), self.fall_gate,
-                                                self.fall_cost)
-            if self.speedup_cost > 0 or self.max_alpha_step is not None:  # the same rule on the restricted costs
-                chosen = apply_rule(self.model, self._restricted(outputs), self.margin, self._kept(), self.fall_gate,
-                                    self.fall_cost)
+            outputs = self.model.predict(context)
+            rule, priced = self.rule, self._restricted(outputs) if self.rule.restricts else outputs
+            chosen = select(priced, self.model.nominal_index, rule.margin, rule.fall_cost, self._kept(), rule.fall_gate)
             k = self._delayed(int(chosen[0]))
             self.last_outputs = outputs
             self.last_scores = outputs["score"][0].cpu().numpy()
@@ -239,8 +224,7 @@ class CartPolicy:
                 normal, masked = (other, context) if blind else (context, other)
                 self.on_decision(Decision(obs, normal[0].cpu().numpy(), masked[0].cpu().numpy()))
         alpha, dh = self.model.sequences[k, 0].tolist()
-        if self.hold or self.speedup_after > 1 or self.speedup_cost > 0 or self.max_alpha_step is not None:
-            # each compares with the command applied now
+        if self.rule.tracks_command:
             self._current = constant_candidate(self.model.sequences, alpha, dh)
         return float(alpha), float(dh), k
 
@@ -265,29 +249,14 @@ MODEL_FREE = ("nominal", "conservative", "look_only", "random", "oracle", "robus
 MODEL_BASED = ("cart", "blind", "vision_only")
 
 
-def selection_rule(eval_cfg) -> dict:
-    """CART's selection rule from an ``eval`` config (margin, hold, fall_gate, fall_cost, speedup_after,
-    speedup_cost, max_alpha_step), as make_policy takes it."""
-    margin, gate = eval_cfg.margin, eval_cfg.fall_gate
-    hold, price, after = eval_cfg.get("hold"), eval_cfg.get("fall_cost"), eval_cfg.get("speedup_after")
-    toll, step = eval_cfg.get("speedup_cost"), eval_cfg.get("max_alpha_step")
-    return {"margin": None if margin is None else float(margin), "hold": None if hold is None else bool(hold),
-            "fall_gate": None if gate is None else float(gate), "fall_cost": None if price is None else float(price),
-            "speedup_after": None if after is None else int(after),
-            "speedup_cost": None if toll is None else float(toll),
-            "max_alpha_step": None if step is None else float(step)}
+def selection_rule(eval_cfg) -> SelectionRule:
+    """CART's selection rule as an ``eval`` config overrides it (unset keys: None, each model's own)."""
+    return SelectionRule.from_mapping(eval_cfg)
 
 
-def applied_rule(model: CARTModule, eval_cfg) -> dict:
-    """The rule a model runs with under ``eval_cfg``: its overrides, else the model's own margin, hold,
-    fall cost, speed-up delay, speed-up cost and alpha step limit."""
-    rule = selection_rule(eval_cfg)
-    return {"margin": model.margin if rule["margin"] is None else rule["margin"],
-            "hold": model.hold if rule["hold"] is None else rule["hold"], "fall_gate": rule["fall_gate"],
-            "fall_cost": model.fall_cost if rule["fall_cost"] is None else rule["fall_cost"],
-            "speedup_after": model.speedup_after if rule["speedup_after"] is None else rule["speedup_after"],
-            "speedup_cost": model.speedup_cost if rule["speedup_cost"] is None else rule["speedup_cost"],
-            "max_alpha_step": model.max_alpha_step if rule["max_alpha_step"] is None else rule["max_alpha_step"]}
+def applied_rule(model: CARTModule, eval_cfg) -> SelectionRule:
+    """The rule ``model`` runs under ``eval_cfg``: its overrides, else the model's own."""
+    return selection_rule(eval_cfg).for_model(model)
 
 
 LOOK_TABLE_REQUIRED = ("eval.look_commands: required by look_only, a command per look, e.g. "
@@ -314,10 +283,7 @@ def look_commands(eval_cfg, methods=()) -> dict[str, tuple[float, float]] | None
 
 def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = None,
                 conservative_alpha: float = 0.6, noise: StateNoise | None = None, copies: int = 3,
-                margin: float | None = None, hold: bool | None = None, fall_gate: float | None = None,
-                fall_cost: float | None = None, speedup_after: int | None = None,
-                speedup_cost: float | None = None, max_alpha_step: float | None = None,
-                look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
+                rule: SelectionRule | None = None, look_table: dict[str, tuple[float, float]] | None = None) -> Policy:
     if name == "nominal":
         return FixedCommand("nominal", 1.0, 0.0)
     if name == "conservative":
@@ -335,7 +301,6 @@ def make_policy(name: str, library: SequenceLibrary, model: CARTModule | None = 
     if name in MODEL_BASED:
         if model is None:
             raise ConfigError(f"eval.methods: {name!r} needs a trained model (ckpt=PATH)")
-        return CartPolicy(model, name, margin=margin, hold=hold, fall_gate=fall_gate, fall_cost=fall_cost,
-                          speedup_after=speedup_after, speedup_cost=speedup_cost, max_alpha_step=max_alpha_step)
+        return CartPolicy(model, name, rule=rule)
     allowed = ", ".join(MODEL_FREE + MODEL_BASED)
     raise ConfigError(f"eval.methods: unknown method {name!r}; allowed: {allowed}")

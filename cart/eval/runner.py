@@ -40,7 +40,7 @@ def run_one(cfg: DictConfig, key: TrialKey, model=None, out_dir: Path | None = N
     if model is None and key.method in MODEL_BASED:
         model = load_checkpoint(checkpoint_for(cfg, key.method), scn)
     policy = make_policy(key.method, library, model, float(cfg.eval.conservative_alpha), *state_noise(cfg),
-                         **selection_rule(cfg.eval), look_table=look_commands(cfg.eval))
+                         rule=selection_rule(cfg.eval), look_table=look_commands(cfg.eval))
     row = run_trial(scn, library, policy, trial_seeds(scn, key.trial), int(cfg.eval.max_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     distance_horizon=float(cfg.eval.distance_horizon),

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import fields
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
@@ -17,7 +18,8 @@ from omegaconf import DictConfig, OmegaConf
 from cart.data.generation import cost_spec
 from cart.errors import ConfigError
 from cart.eval.eval_config import TrialKey, checkpoint_for, state_noise
-from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands
+from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands, selection_rule
+from cart.modules.selection import SelectionRule
 
 TRIALS_FILE = "trials.jsonl"
 FINGERPRINT_FILE = "evaluation.json"
@@ -56,21 +58,26 @@ def fingerprint(cfg: DictConfig) -> str:
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 
 
-# the rule's numeric eval keys, in the order their values enter a trial key (eval key, label)
-_RULE_NUMBERS = (("fall_gate", "gate"), ("fall_cost", "fall_cost"), ("speedup_after", "speedup_after"),
-                 ("speedup_cost", "speedup_cost"), ("max_alpha_step", "max_alpha_step"))
+def rule_key(rule: SelectionRule) -> str:
+    """The part of a trial key that an overridden decision rule adds: each set key in the rule's
+    field order (":margin=0.02:hold:gate=0.3..."); empty for a model's own rule."""
+    out = ""
+    for field in fields(rule):
+        value = getattr(rule, field.name)
+        if value is None:
+            continue
+        if field.name == "hold":
+            out += ":hold" if value else ":no_hold"
+        else:
+            out += f":{'gate' if field.name == 'fall_gate' else field.name}={float(value):g}"
+    return out
 
 
 def model_digests(cfg: DictConfig) -> dict[str, str]:
     """sha256 of each model-based method's checkpoint, plus the decision rule it runs with where
-    ``eval.margin``, ``eval.hold`` or one of ``_RULE_NUMBERS`` set one: its trials are only reused for
-    the same. Null keys are the checkpoint's own rule, which its digest covers."""
-    rule = "" if cfg.eval.margin is None else f":margin={float(cfg.eval.margin):g}"
-    hold = cfg.eval.get("hold")
-    rule += "" if hold is None else (":hold" if hold else ":no_hold")
-    for key, label in _RULE_NUMBERS:
-        value = cfg.eval.get(key)
-        rule += "" if value is None else f":{label}={float(value):g}"
+    ``eval.*`` overrides one (:func:`rule_key`): its trials are only reused for the same. Null keys
+    are the checkpoint's own rule, which its digest covers."""
+    rule = rule_key(selection_rule(cfg.eval))
     out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + rule
            for m in cfg.eval.methods if m in MODEL_BASED}
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not

@@ -72,7 +72,7 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
         run_cfg.terrain.surfaces = [SurfacePair(course, course)]
     library = build_library(OmegaConf.to_object(run_cfg.tss))
     seen: list = []
-    policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append, **selection_rule(cfg.eval))
+    policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append, rule=selection_rule(cfg.eval))
     row = run_trial(run_cfg, library, policy, course_seeds(seed, cfg.difficulty),
                     decisions, warmup=int(cfg.data.warmup_decisions),
                     record_to=recording_path(str(cfg.record), out, f"{course}-seed{seed}"))
@@ -95,7 +95,7 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     library = build_library(OmegaConf.to_object(cfg.tss))
     ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
-    policy = make_policy(method, library, model, **selection_rule(cfg.eval),  # eval.margin/hold/fall_gate: both models
+    policy = make_policy(method, library, model, rule=selection_rule(cfg.eval),  # unset keys: each model its own
                          look_table=look_commands(cfg.eval))
     scores: list[np.ndarray] = []
     if method == "oracle":  # its scores are minus each candidate's labelled cost: kept for the expected-cost table
@@ -303,9 +303,9 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
     from cart.eval.policies import applied_rule, look_commands, selection_rule
 
     s, dt = cfg.study, float(cfg.tss.decision_dt)
-    rules = {"cart": applied_rule(load_checkpoint(cfg.ckpt), cfg.eval)}
+    rules = {"cart": applied_rule(load_checkpoint(cfg.ckpt), cfg.eval).as_dict()}
     if "vision_only" in s.methods:
-        rules["vision_only"] = applied_rule(load_checkpoint(s.vision_only_ckpt), cfg.eval)
+        rules["vision_only"] = applied_rule(load_checkpoint(s.vision_only_ckpt), cfg.eval).as_dict()
     traversals, latencies, classes = measured["traversals"], measured["latencies"], measured["classes"]
     flat = [{k: v for k, v in r.items() if k != "context"} for rows in traversals for r in rows]
     write_csv(out / "decisions.csv", flat)
@@ -404,7 +404,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "switch_s": {k: mean_finite(v) for k, v in latencies.items()},
               "switched_visits": {k: int(np.isfinite(v).sum()) for k, v in latencies.items()},
               "paradox_visits": len(latencies["full"]), "agreement": agree,
-              "selection_rule": selection_rule(cfg.eval),  # cart's and vision_only's (null margin: each model's own)
+              "selection_rule": selection_rule(cfg.eval).as_dict(),  # both models' overrides (null: each its own)
               "applied_rules": rules,  # the margin and hold each model ran with (its own where the above is null)
               "look_commands": look_commands(cfg.eval),  # look_only's table (null: not set)
               **{k: v for k, v in compared.items() if k != "command_tables"},

@@ -17,7 +17,70 @@ A model without those heads picks the highest ranking score.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields, replace
+
 import torch
+
+
+@dataclass(frozen=True)
+class SelectionRule:
+    """How CART turns predicted costs into the command it applies (``eval.*``; a model stores its
+    own with the margin chosen on validation). None: the model's own, see :meth:`over`.
+
+    ``margin`` (J) a new command must promise over the reference; ``hold``: the reference is the
+    command applied now, not the nominal; ``fall_gate``: leave the reference only where its fall
+    probability exceeds this; ``fall_cost`` (J) prices a predicted fall; ``speedup_after``: a
+    faster command applies once chosen on that many decisions in a row; ``speedup_cost`` (J) is
+    added to every faster candidate; ``max_alpha_step``: the most alpha may change per decision.
+    """
+
+    margin: float | None = None
+    hold: bool | None = None
+    fall_gate: float | None = None
+    fall_cost: float | None = None
+    speedup_after: int | None = None
+    speedup_cost: float | None = None
+    max_alpha_step: float | None = None
+
+    @classmethod
+    def from_mapping(cls, values: Mapping) -> SelectionRule:
+        """The fields named in ``values`` (an ``eval`` config), as numbers; absent or null: unset."""
+        def coerce(name: str, value):
+            if value is None:
+                return None
+            return bool(value) if name == "hold" else int(value) if name == "speedup_after" else float(value)
+
+        return cls(**{f.name: coerce(f.name, values.get(f.name)) for f in fields(cls)})
+
+    @classmethod
+    def of(cls, model) -> SelectionRule:
+        """The rule ``model`` runs when nothing overrides it (no fall gate: a gate is never stored)."""
+        return cls(margin=model.margin, hold=model.hold, fall_cost=model.fall_cost,
+                   speedup_after=model.speedup_after, speedup_cost=model.speedup_cost,
+                   max_alpha_step=model.max_alpha_step)
+
+    def over(self, base: SelectionRule) -> SelectionRule:
+        """This rule with ``base``'s value wherever this one leaves a key unset (None)."""
+        given = {f.name: getattr(self, f.name) for f in fields(self)}
+        return replace(base, **{name: value for name, value in given.items() if value is not None})
+
+    def for_model(self, model) -> SelectionRule:
+        """Every key this rule leaves unset taken from ``model``'s own rule."""
+        return self.over(SelectionRule.of(model))
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    @property
+    def restricts(self) -> bool:
+        """Whether candidates are re-priced against the command applied now before the rule runs."""
+        return bool(self.speedup_cost) or self.max_alpha_step is not None
+
+    @property
+    def tracks_command(self) -> bool:
+        """Whether the rule needs to know the command applied now."""
+        return bool(self.hold) or (self.speedup_after or 1) > 1 or self.restricts
 
 
 def expected_difference(advantage: torch.Tensor, fall_prob: torch.Tensor, nominal: int,
