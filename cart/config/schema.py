@@ -334,24 +334,10 @@ class NoiseConfig:
 
 
 @dataclass
-class EvalConfig:
-    """Closed-loop evaluation (cart.evaluate, the end of train.py, cart.eval.callback)."""
+class DecisionRuleKeys:
+    """The keys of CART's decision rule, as ``eval.*`` overrides them (null: the model's own, stored
+    with the margin chosen on validation); cart.modules.selection.SelectionRule is their runtime value."""
 
-    trials: int = 20  # per method and scenario
-    methods: list[str] = field(default_factory=lambda: ["nominal", "conservative", "random", "oracle", "cart"])
-    terrains: list[str] | None = None  # scenarios: conf/terrain names; null = the run's terrain
-    difficulties: list[float] | None = None  # null = [difficulty]
-    # per-method model.pt for blind / vision_only (null: ckpt)
-    checkpoints: dict[str, str | None] = field(default_factory=lambda: {"blind": None, "vision_only": None})
-    split: str = "test"  # course seed set: test (reported numbers) | validation (every choice: checkpoint, margin)
-    seed_offset: int = 1_000_000  # test courses: trial i is seed seed_offset + i (disjoint from training shards)
-    validation_seed_offset: int = 2_000_000  # validation courses (also the training callback's)
-    max_decisions: int = 100  # 40 s per trial at 0.4 s
-    workers: int = 2
-    conservative_alpha: float = 0.6
-    distance_horizon: float = 10.0  # s, for "distance in a fixed time"
-    bootstrap: int = 1000  # resamples for the confidence intervals
-    noise: NoiseConfig = field(default_factory=NoiseConfig)  # of robust_oracle
     margin: float | None = None  # CART's do-no-harm margin (J units); null: the one stored in the checkpoint
     # true: the margin is measured against holding the command CART applies now (hysteresis: leave
     # it only for a predicted gain over it above the margin) instead of against the nominal command;
@@ -377,6 +363,27 @@ class EvalConfig:
     # among the candidates within this of the command applied now (a jump of speed on soft ground
     # is where falls happen); null: the model's own (no limit unless a selection_rule.py run stored one)
     max_alpha_step: float | None = None
+
+
+@dataclass
+class EvalConfig(DecisionRuleKeys):
+    """Closed-loop evaluation (cart.evaluate, the end of train.py, cart.eval.callback)."""
+
+    trials: int = 20  # per method and scenario
+    methods: list[str] = field(default_factory=lambda: ["nominal", "conservative", "random", "oracle", "cart"])
+    terrains: list[str] | None = None  # scenarios: conf/terrain names; null = the run's terrain
+    difficulties: list[float] | None = None  # null = [difficulty]
+    # per-method model.pt for blind / vision_only (null: ckpt)
+    checkpoints: dict[str, str | None] = field(default_factory=lambda: {"blind": None, "vision_only": None})
+    split: str = "test"  # course seed set: test (reported numbers) | validation (every choice: checkpoint, margin)
+    seed_offset: int = 1_000_000  # test courses: trial i is seed seed_offset + i (disjoint from training shards)
+    validation_seed_offset: int = 2_000_000  # validation courses (also the training callback's)
+    max_decisions: int = 100  # 40 s per trial at 0.4 s
+    workers: int = 2
+    conservative_alpha: float = 0.6
+    distance_horizon: float = 10.0  # s, for "distance in a fixed time"
+    bootstrap: int = 1000  # resamples for the confidence intervals
+    noise: NoiseConfig = field(default_factory=NoiseConfig)  # of robust_oracle
     # look_only's command per look of the ground under the base ({look: [alpha, dh]}; a look not
     # listed gets the nominal), e.g. each natural surface's best command measured on validation courses.
     # Any, not a typed dict: OmegaConf cannot merge a command-line mapping into a typed dict that is

@@ -22,26 +22,14 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import torch
 
+from cart.config.schema import DecisionRuleKeys
 
-@dataclass(frozen=True)
-class SelectionRule:
-    """How CART turns predicted costs into the command it applies (``eval.*``; a model stores its
-    own with the margin chosen on validation). None: the model's own, see :meth:`over`.
 
-    ``margin`` (J) a new command must promise over the reference; ``hold``: the reference is the
-    command applied now, not the nominal; ``fall_gate``: leave the reference only where its fall
-    probability exceeds this; ``fall_cost`` (J) prices a predicted fall; ``speedup_after``: a
-    faster command applies once chosen on that many decisions in a row; ``speedup_cost`` (J) is
-    added to every faster candidate; ``max_alpha_step``: the most alpha may change per decision.
-    """
-
-    margin: float | None = None
-    hold: bool | None = None
-    fall_gate: float | None = None
-    fall_cost: float | None = None
-    speedup_after: int | None = None
-    speedup_cost: float | None = None
-    max_alpha_step: float | None = None
+@dataclass
+class SelectionRule(DecisionRuleKeys):
+    """How CART turns predicted costs into the command it applies: the ``eval`` keys of
+    :class:`~cart.config.schema.DecisionRuleKeys` (their meaning is documented there), as one value.
+    None: the model's own, see :meth:`for_model`. Treated as immutable: derive with :meth:`over`."""
 
     @classmethod
     def from_mapping(cls, values: Mapping) -> SelectionRule:
