@@ -213,7 +213,8 @@ class CartPolicy:
         with torch.no_grad():
             context = self.model.context(batch, mask_exteroception=blind)
             outputs = self.model.predict(context)
-            rule, priced = self.rule, self._restricted(outputs) if self.rule.restricts else outputs
+            rule = self.rule
+            priced = self._restricted(outputs) if rule.restricts else outputs
             chosen = select(priced, self.model.nominal_index, rule.margin, rule.fall_cost, self._kept(), rule.fall_gate)
             k = self._delayed(int(chosen[0]))
             self.last_outputs = outputs

@@ -50,8 +50,7 @@ class SelectionRule(DecisionRuleKeys):
 
     def over(self, base: SelectionRule) -> SelectionRule:
         """This rule with ``base``'s value wherever this one leaves a key unset (None)."""
-        given = {f.name: getattr(self, f.name) for f in fields(self)}
-        return replace(base, **{name: value for name, value in given.items() if value is not None})
+        return replace(base, **{f.name: value for f in fields(self) if (value := getattr(self, f.name)) is not None})
 
     def for_model(self, model) -> SelectionRule:
         """Every key this rule leaves unset taken from ``model``'s own rule."""
