@@ -158,6 +158,10 @@ def main(cfg: DictConfig) -> float:
     validate_training(cfg)
     check_model_config(cfg)
     check_run_dir(cfg, out_dir)
+    if cfg.selection.margins:
+        from cart.eval.margin import check_margin_dirs
+
+        check_margin_dirs(cfg, list(cfg.selection.margins), int(cfg.selection.trials), out_dir / "selection")
     record_run(cfg, out_dir)
     metrics = train(cfg, out_dir)
     summary = {"run_dir": str(out_dir), **{k: metrics[k] for k in sorted(metrics) if k.count("/") == 1}}

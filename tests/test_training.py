@@ -222,6 +222,15 @@ def test_fall_aware_model_chooses_its_margin_on_validation_courses(tmp_path):
     assert runs == ["margin.json", "margin_0", "margin_0.5"]
     trials = (run / "selection" / "margin_0" / "trials.jsonl").read_text().splitlines()
     assert trials and all('"method": "cart"' in line for line in trials)
+    # resumed with another config, the stored table is refused before any work, and kept
+    model_bytes = (run / "model.pt").read_bytes()
+    refused = run_train(tmp_path, "debug=default", f"hydra.run.dir={run}", "model.loss.standardise=robust",
+                        "model.loss.fall_weight=1.0", "model.loss.gain_weight=1.0", "selection.margins=[0.0,0.5]",
+                        "selection.trials=1", "final_eval=false", "callbacks.closed_loop=null", "resume=true",
+                        "aggregate.samples=7")
+    assert refused.returncode == 2 and "selection.margins:" in refused.stderr and "margin_0" in refused.stderr
+    assert (run / "selection" / "margin_0" / "trials.jsonl").read_text().splitlines() == trials
+    assert (run / "model.pt").read_bytes() == model_bytes
 
 
 AGGREGATE = ["debug=default", "aggregate.rounds=2", "aggregate.samples=3", "aggregate.epochs=1",

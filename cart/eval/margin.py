@@ -19,6 +19,7 @@ from cart.errors import ConfigError
 from cart.eval.paradox import feel_switching
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
+from cart.eval.trial_store import check_directory
 from cart.modules.model_io import load_model, set_selection
 
 
@@ -35,11 +36,7 @@ def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int,
                           "predicts no gain to compare with a margin; set selection.margins=[]")
     table = []
     for margin in margins:
-        run = cfg.copy()
-        with open_dict(run):
-            run.ckpt = str(ckpt)
-            run.eval.update(split="validation", methods=["cart"], trials=int(trials), margin=float(margin))
-        rows = run_trials(run, out_dir / f"margin_{margin:g}", progress)
+        rows = run_trials(margin_run(cfg, ckpt, margin, trials), out_dir / f"margin_{margin:g}", progress)
         s = method_summary(rows, n_boot=1)["cart"]
         switching = feel_switching(rows, float(cfg.tss.decision_dt))
         table.append({"margin": float(margin), "success_rate": s["success_rate"], "cost": s["cost"],
@@ -48,6 +45,29 @@ def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int,
                       "switch_fraction": _finite(switching["switch_fraction"]),
                       "switch_visits": switching["switch_visits"], "feel_share": switching["feel_share"]})
     return table
+
+
+def margin_run(cfg: DictConfig, ckpt: Path, margin: float, trials: int) -> DictConfig:
+    """The evaluation config that drives ``trials`` validation courses per scenario at ``margin``."""
+    run = cfg.copy()
+    with open_dict(run):
+        run.ckpt = str(ckpt)
+        run.eval.update(split="validation", methods=["cart"], trials=int(trials), margin=float(margin))
+    return run
+
+
+def check_margin_dirs(cfg: DictConfig, margins: list[float], trials: int, out_dir: Path) -> None:
+    """Refuse, before any work, a margin table in ``out_dir`` that another config wrote: a run
+    resumed with changed settings (e.g. more aggregation rounds) would otherwise meet it only
+    after its rounds."""
+    for margin in margins:
+        directory = out_dir / f"margin_{margin:g}"
+        try:
+            check_directory(margin_run(cfg, Path("model.pt"), margin, trials), directory)
+        except ConfigError:
+            raise ConfigError(f"selection.margins: {directory} holds the margin table of this run's earlier config; "
+                              f"move {out_dir} aside to choose the margin again, or set selection.margins=[] "
+                              "(nothing was changed)") from None
 
 
 def _finite(x: float) -> float | None:
