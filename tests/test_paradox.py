@@ -264,6 +264,9 @@ def test_feel_following_places_the_paradox_mean_between_the_look_and_the_feel():
     following = paradox.feel_following(table, alpha_span=0.6, dh_span=0.08)
     assert following["grass/rubble"] == pytest.approx(0.75, abs=0.01)  # most of the way to rubble's command
     assert following["snow/grass"] is None  # true snow and true grass commanded alike: nothing to follow
+    # a velocity-only library (the Go2's tss.dhs=[0.0]): the dh axis has no span and counts for nothing
+    velocity_only = {"grass/grass": row(0.68, 0.0), "powder/powder": row(0.61, 0.0), "grass/powder": row(0.61, 0.0)}
+    assert paradox.feel_following(velocity_only, alpha_span=0.6, dh_span=0.0)["grass/powder"] == pytest.approx(1.0)
 
 
 def test_paradox_benchmark_pools_the_courses():

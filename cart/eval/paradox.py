@@ -260,10 +260,13 @@ def feel_following(table: dict[str, dict], alpha_span: float, dh_span: float) ->
     projected on that segment, each axis in units of the library's span. A mean-based reading
     of following the feel, for methods whose commands spread so that their most frequent one is
     the same everywhere; None where the two true means are too close (under 5 % of a span) to
-    tell."""
+    tell. An axis the library does not vary (span 0, e.g. ``tss.dhs=[0.0]``) counts for nothing."""
+    spans = np.array([alpha_span, dh_span], dtype=float)
+    scale = np.divide(1.0, spans, out=np.zeros(2), where=spans > 0)
+
     def mean(surface: str) -> np.ndarray | None:
         row = table.get(surface)
-        return None if row is None else np.array([row["mean_alpha"] / alpha_span, row["mean_dh"] / dh_span])
+        return None if row is None else np.array([row["mean_alpha"], row["mean_dh"]]) * scale
 
     out: dict[str, float | None] = {}
     for surface in table:
