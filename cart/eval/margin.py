@@ -62,10 +62,10 @@ def check_margin_dirs(cfg: DictConfig, margins: list[float], trials: int, out_di
     after its rounds."""
     for margin in margins:
         directory = out_dir / f"margin_{margin:g}"
-        try:
+        try:  # the checkpoint is not part of a directory's fingerprint, so any path serves here
             check_directory(margin_run(cfg, Path("model.pt"), margin, trials), directory)
-        except ConfigError:
-            raise ConfigError(f"selection.margins: {directory} holds the margin table of this run's earlier config; "
+        except ConfigError:  # another config's table (this run's earlier settings) or an unreadable record
+            raise ConfigError(f"selection.margins: {directory} holds a margin table this config did not write; "
                               f"move {out_dir} aside to choose the margin again, or set selection.margins=[] "
                               "(nothing was changed)") from None
 
