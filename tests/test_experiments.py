@@ -72,7 +72,7 @@ def test_blind_phase_compares_runs_and_embeddings(tmp_path, trained_checkpoint):
         assert (tmp_path / "out" / name).stat().st_size > 0
 
 
-def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_checkpoint):
+def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypatch, trained_checkpoint):
     course = ["terrain.start_length=0.6", "terrain.tile_length_range=[1.0,1.0]", "terrain.num_tiles=3"]
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
@@ -140,6 +140,34 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, trained_
                  and (i == 0 or decisions[i - 1]["tile"] != "paradox"))
     assert out["paradox_visits"] == visits >= 1
     assert (tmp_path / "out" / "assignment.png").stat().st_size > 0
+    pooled_over_replicates(tmp_path, monkeypatch, saved)
+
+
+def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
+    """benchmarks/paradox_replicates.py on the study's directory and a second replicate of it whose
+    nominal and look_only rows are gone: those two are then the first study's, shared by both."""
+    bench = load_benchmark("paradox_replicates")
+    monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
+    first, second = tmp_path / "out", tmp_path / "replicate"
+    second.mkdir()
+    (second / "result.json").write_text((first / "result.json").read_text())
+    lines = (first / "trials.csv").read_text().splitlines()
+    (second / "trials.csv").write_text("\n".join(x for x in lines if not x.startswith(("nominal,", "look_only,"))))
+    out = bench.main([f"studies={first},{second}", "baselines=nominal,look_only,vision_only"])
+    assert out["shared_baselines"] == ["nominal", "look_only"] and out["replicates"] == 2 and out["courses"] == 1
+    pooled = out["pooled"]["cart_vs_nominal"]
+    assert (pooled["replicates"], pooled["courses"]) == (2, 2)
+    assert pooled["falls"] == [2 * f for f in saved["paired"]["cart_vs_nominal"]["falls"]]
+    assert pooled["slip_ratio"] == pytest.approx(saved["paired"]["cart_vs_nominal"]["slip_ratio"])
+    assert json.loads((tmp_path / "paradox_replicates.json").read_text())["pooled"].keys() == out["pooled"].keys()
+    refusals = {"method=vision_only": "method=vision_only", "baselines=vision_only": "baselines=vision_only",
+                f"studies={first}": "studies="}
+    for arg, key in refusals.items():
+        with pytest.raises(ConfigError, match=key):
+            bench.main([f"studies={first},{second}", arg] if arg.startswith(("method", "baselines")) else [arg])
+    (second / "result.json").write_text(json.dumps({**saved, "terrain": "grass_ice"}))
+    with pytest.raises(ConfigError, match="different courses"):
+        bench.main([f"studies={first},{second}"])
 
 
 def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is(trained_checkpoint):

@@ -9,7 +9,7 @@ from conftest import compose
 from cart.data.collect import episode_seeds
 from cart.errors import ConfigError
 from cart.eval.eval_config import split_offset, trial_seeds, validate_eval
-from cart.eval.paired import mean_ratio, paired_bootstrap, paired_comparison, success_gain_pts
+from cart.eval.paired import clustered_bootstrap, mean_ratio, paired_bootstrap, paired_comparison, success_gain_pts
 
 
 def _rows(method, successes, rate_vars, terrain="rough"):
@@ -28,6 +28,21 @@ def test_a_constant_paired_difference_has_a_degenerate_interval():
     # every course: a succeeds, b fails -> +100 points whatever the resample
     value, lo, hi = paired_bootstrap(np.ones(8), np.zeros(8), success_gain_pts, np.random.default_rng(0), 200)
     assert value == lo == hi == 100.0
+
+
+def test_a_course_driven_by_two_replicates_is_one_draw_of_the_bootstrap():
+    rng = np.random.default_rng(3)
+    a, b = rng.uniform(1, 2, 12), rng.uniform(1, 2, 12)
+    alone = paired_bootstrap(a, b, mean_ratio, np.random.default_rng(0), 300)
+    # the same pairs twice over (two replicates that happened to drive alike): no new evidence
+    twice = clustered_bootstrap(np.stack([a, a], 1), np.stack([b, b], 1), mean_ratio, np.random.default_rng(0), 300)
+    assert twice == pytest.approx(alone)
+    naive = paired_bootstrap(np.r_[a, a], np.r_[b, b], mean_ratio, np.random.default_rng(0), 300)
+    assert naive[2] - naive[1] < 0.8 * (alone[2] - alone[1])  # as if 24 courses: too narrow
+    # a replicate that did not drive a course (NaN) leaves that course's other pair in
+    gap = np.stack([a, np.r_[np.nan, a[1:]]], 1)
+    assert clustered_bootstrap(gap, np.stack([b, b], 1), mean_ratio, np.random.default_rng(0), 10)[0] == \
+        pytest.approx((a.sum() + a[1:].sum()) / (b.sum() + b[1:].sum()))
 
 
 def test_pairing_removes_course_difficulty():

@@ -133,6 +133,24 @@ def test_paired_against_pairs_courses_by_seed_and_times_only_courses_both_crosse
     assert lo <= out["time_ratio"] <= hi
 
 
+def test_paired_replicates_pools_seeds_and_shares_a_seed_free_baseline():
+    def trial(seed, time, success=True, fell=False):
+        return {"seed": seed, "time": time, "slip": 1.0, "success": success, "fell": fell}
+
+    nominal = [trial(1, 10.0, success=False, fell=True), trial(2, 10.0)]  # driven once, the same for both seeds
+    seed0 = [trial(1, 20.0), trial(2, 20.0)]
+    seed1 = [trial(1, 30.0, success=False, fell=True), trial(2, 40.0)]
+    out = paradox.paired_replicates([(seed0, nominal), (seed1, nominal)], np.random.default_rng(0), n_boot=200)
+    assert (out["replicates"], out["courses"], out["time_courses"]) == (2, 4, 2)  # course 2 crossed by all
+    assert out["time_ratio"] == pytest.approx((20 + 40) / (10 + 10))
+    assert out["falls"] == [1, 2] and out["fall_pairs"] == {"both": 1, "only_a": 0, "only_b": 1, "sign_p": 1.0}
+    # one replicate is the study's own paired_against
+    one = paradox.paired_replicates([(seed0, nominal)], np.random.default_rng(0), n_boot=200)
+    alone = paradox.paired_against({"cart": seed0, "nominal": nominal}, "cart", "nominal",
+                                   np.random.default_rng(0), n_boot=200)
+    assert one == alone and one["replicates"] == 1
+
+
 def test_fall_hazard_counts_the_changes_of_command_before_falls_per_feel():
     fell = {"alpha_profile": [0.6, 0.6, 0.8, 0.6], "fell": True,
             "surface_profile": ["grass/grass", "grass/powder", "grass/powder", "grass/powder"]}

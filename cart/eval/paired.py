@@ -33,17 +33,34 @@ def mean_ratio(a: np.ndarray, b: np.ndarray) -> float:
 def paired_bootstrap(a: np.ndarray, b: np.ndarray, statistic: Statistic, rng: np.random.Generator,
                      n: int = 1000, q: float = 0.95) -> tuple[float, float, float]:
     """(statistic, lower, upper): percentile interval over courses resampled as pairs."""
+    return clustered_bootstrap(np.asarray(a, dtype=float)[:, None], np.asarray(b, dtype=float)[:, None],
+                               statistic, rng, n, q)
+
+
+def clustered_bootstrap(a: np.ndarray, b: np.ndarray, statistic: Statistic, rng: np.random.Generator,
+                        n: int = 1000, q: float = 0.95) -> tuple[float, float, float]:
+    """(statistic, lower, upper) over pairs that come in clusters: ``a`` and ``b`` are [cluster, member]
+    (NaN where a cluster has no pair in that place). Whole clusters are resampled, so pairs that share a
+    course (the courses of several independently trained models) share its draw, and the interval is not
+    narrowed as if they were independent courses. One member per cluster is the paired bootstrap."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     keep = np.isfinite(a) & np.isfinite(b)
-    a, b = a[keep], b[keep]
-    if a.size == 0:
+    used = keep.any(axis=1)
+    a, b, keep = a[used], b[used], keep[used]
+    if a.shape[0] == 0:
         return float("nan"), float("nan"), float("nan")
-    idx = rng.integers(0, a.size, size=(n, a.size))
-    values = np.array([statistic(a[i], b[i]) for i in idx])
+
+    def value(clusters: np.ndarray) -> float:
+        pick = keep[clusters]
+        return statistic(a[clusters][pick], b[clusters][pick])
+
+    idx = rng.integers(0, a.shape[0], size=(n, a.shape[0]))
+    values = np.array([value(i) for i in idx])
     values = values[np.isfinite(values)]
+    whole = value(np.arange(a.shape[0]))
     if values.size == 0:
-        return statistic(a, b), float("nan"), float("nan")
-    return statistic(a, b), float(np.quantile(values, (1 - q) / 2)), float(np.quantile(values, (1 + q) / 2))
+        return whole, float("nan"), float("nan")
+    return whole, float(np.quantile(values, (1 - q) / 2)), float(np.quantile(values, (1 + q) / 2))
 
 
 def course_key(row: dict) -> tuple[str, float, int]:

@@ -14,7 +14,7 @@ from math import comb
 
 import numpy as np
 
-from cart.eval.paired import mean_ratio, paired_bootstrap
+from cart.eval.paired import clustered_bootstrap, mean_ratio
 
 Command = tuple[float, float]
 
@@ -155,28 +155,40 @@ def paired_against(by_method: dict[str, list[dict]], method: str, baseline: str,
     time ratio on the courses both crossed, slip ratio (metres slid over the course, all courses)
     and slip-per-second ratio, each with a paired 95 % bootstrap CI, the falls of each, and the
     falls course by course (:func:`fall_discordance`)."""
-    mine = {int(r["seed"]): r for r in by_method[method]}
-    theirs = {int(r["seed"]): r for r in by_method[baseline]}
-    seeds = sorted(set(mine) & set(theirs))
+    return paired_replicates([(by_method[method], by_method[baseline])], rng, n_boot)
 
-    crossed = [k for k in seeds if mine[k]["success"] and theirs[k]["success"]]
 
-    def arrays(key, only_crossed: bool):
-        keep = crossed if only_crossed else seeds
-        return (np.array([key(mine[k]) for k in keep], dtype=float),
-                np.array([key(theirs[k]) for k in keep], dtype=float))
+def paired_replicates(replicates: list[tuple[list[dict], list[dict]]], rng: np.random.Generator,
+                      n_boot: int = 1000) -> dict:
+    """:func:`paired_against` pooled over replicates: each a (method rows, baseline rows) pair on the
+    same courses, e.g. a method trained with another seed (a baseline that does not depend on the seed
+    may be the same rows in every replicate). ``courses`` counts the (replicate, course) pairs; the
+    bootstrap resamples courses with all their replicates' pairs (:func:`clustered_bootstrap`). The
+    sign test on the falls takes the pairs as independent, which pairs sharing a course are not quite."""
+    per = [({int(r["seed"]): r for r in mine}, {int(r["seed"]): r for r in theirs}) for mine, theirs in replicates]
+    courses = sorted(set().union(*(set(mine) & set(theirs) for mine, theirs in per)))
+    both = [(mine[c], theirs[c]) if c in mine and c in theirs else None for c in courses for mine, theirs in per]
+    pairs = [p for p in both if p is not None]
 
-    out: dict = {"courses": len(seeds), "time_courses": len(crossed)}
+    def grid(key, only_crossed: bool) -> tuple[np.ndarray, np.ndarray]:  # [course, replicate], NaN: no pair
+        a, b = np.full(len(both), np.nan), np.full(len(both), np.nan)
+        for i, p in enumerate(both):
+            if p is not None and (not only_crossed or (p[0]["success"] and p[1]["success"])):
+                a[i], b[i] = key(p[0]), key(p[1])
+        return a.reshape(len(courses), len(per)), b.reshape(len(courses), len(per))
+
+    crossed = sum(bool(m["success"] and t["success"]) for m, t in pairs)
+    out: dict = {"replicates": len(per), "courses": len(pairs), "time_courses": crossed}
     measures = {"time_ratio": (lambda r: float(r["time"]), True),
                 "slip_ratio": (lambda r: float(r["slip"]), False),
                 "slip_per_s_ratio": (lambda r: float(r["slip"]) / max(float(r["time"]), 1e-9), False)}
     for name, (key, only_crossed) in measures.items():
-        a, b = arrays(key, only_crossed)
-        value, lo, hi = paired_bootstrap(a, b, mean_ratio, rng, n_boot)
+        a, b = grid(key, only_crossed)
+        value, lo, hi = clustered_bootstrap(a, b, mean_ratio, rng, n_boot)
         out[name], out[f"{name}_ci95"] = value, [lo, hi]
-    out["falls"] = [int(sum(bool(mine[k]["fell"]) for k in seeds)), int(sum(bool(theirs[k]["fell"]) for k in seeds))]
-    out["fall_pairs"] = fall_discordance([bool(mine[k]["fell"]) for k in seeds],
-                                         [bool(theirs[k]["fell"]) for k in seeds])
+    mine_fell, theirs_fell = [bool(m["fell"]) for m, _ in pairs], [bool(t["fell"]) for _, t in pairs]
+    out["falls"] = [sum(mine_fell), sum(theirs_fell)]
+    out["fall_pairs"] = fall_discordance(mine_fell, theirs_fell)
     return out
 
 

@@ -1,0 +1,109 @@
+"""One paradox course's held-out comparison pooled over replicates (models trained with other seeds).
+
+Each study directory is the output of one ``python -m cart.experiments.snow_grass`` run (what
+``benchmarks/paradox.py`` drives) on the same course and the same held-out courses, with one
+replicate's models. ``method``'s rows in a directory are that replicate's; so are a baseline's
+where every directory holds it (a learned twin trained with the same seed). A baseline only one
+directory holds is taken as the same for every replicate: a command that does not depend on the
+training seed (nominal, look_only), driven once. Per replicate and pooled, ``method`` against
+each baseline as the study's ``paired`` has it (``cart.eval.paradox.paired_replicates``: courses
+resampled with all their replicates' pairs).
+
+    python benchmarks/paradox_replicates.py studies=DIR,DIR[,...] [method=cart]
+        [baselines=vision_only,look_only,nominal] [result=STEM]
+
+Writes benchmarks/results/STEM.json (default paradox_replicates).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shlex
+from pathlib import Path
+
+import numpy as np
+from evaluation_bench import check_stem, run, split_arg, write_result
+
+from cart.errors import ConfigError
+from cart.eval import paradox
+
+BASELINES = "vision_only,look_only,nominal"
+
+
+def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
+    """A study directory's result.json and its trials.csv rows per method (typed)."""
+    for name in ("result.json", "trials.csv"):
+        if not (study / name).is_file():
+            raise ConfigError(f"studies: {study} has no {name} (the output directory of python -m "
+                              f"cart.experiments.snow_grass)")
+    by_method: dict[str, list[dict]] = {}
+    with open(study / "trials.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            by_method.setdefault(r["method"], []).append(
+                {"seed": int(r["seed"]), "success": r["success"] == "True", "fell": r["fell"] == "True",
+                 **{k: float(r[k]) for k in ("time", "distance", "slip", "angular_rate_var")}})
+    return json.loads((study / "result.json").read_text()), by_method
+
+
+def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str, paths: list[Path]) -> list[list[dict]]:
+    """The baseline's rows to pair with each replicate: its own, or the one directory's that holds them."""
+    holders = [rows[baseline] for rows in studies if baseline in rows]
+    if len(holders) == len(studies):
+        return holders
+    if len(holders) == 1:
+        return holders * len(studies)
+    held = ", ".join(str(p) for p, rows in zip(paths, studies, strict=True) if baseline in rows)
+    raise ConfigError(f"baselines: {baseline} is in {len(holders)} of {len(studies)} studies ({held or 'none'}); "
+                      f"allowed: in every study (one per replicate) or in exactly one (the same for all)")
+
+
+def main(argv: list[str]) -> dict:
+    studies_arg, argv = split_arg(argv, "studies", "")
+    method, argv = split_arg(argv, "method", "cart")
+    baselines_arg, argv = split_arg(argv, "baselines", BASELINES)
+    stem, argv = split_arg(argv, "result", "paradox_replicates")
+    check_stem("result=", stem)
+    if argv:
+        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, result=")
+    paths = [Path(p) for p in studies_arg.split(",") if p]
+    if len(paths) < 2 or len({p.resolve() for p in paths}) != len(paths):
+        raise ConfigError(f"studies={studies_arg!r}: two or more different study directories, comma-separated")
+    loaded = [study_rows(p) for p in paths]
+    results, rows = [r for r, _ in loaded], [m for _, m in loaded]
+    terrains = {r["terrain"] for r in results}
+    if len(terrains) != 1:
+        raise ConfigError(f"studies: they drove different courses ({', '.join(sorted(terrains))}); "
+                          f"one course per pooling")
+    for path, by_method in zip(paths, rows, strict=True):
+        if method not in by_method:
+            raise ConfigError(f"method={method}: {path}/trials.csv has no rows of it "
+                              f"(has {', '.join(sorted(by_method))})")
+    courses = [sorted(r["seed"] for r in by_method[method]) for by_method in rows]
+    if any(c != courses[0] for c in courses):
+        raise ConfigError("studies: their held-out courses differ (trials.csv seeds); pool studies of the same "
+                          "study.compare_trials and eval split")
+    baselines = [b for b in baselines_arg.split(",") if b and any(b in by_method for by_method in rows)]
+    if not baselines:
+        raise ConfigError(f"baselines={baselines_arg}: none is in any study's trials.csv")
+    against = {b: baseline_rows(rows, b, paths) for b in baselines}
+    per_replicate = []
+    for i, (path, by_method) in enumerate(zip(paths, rows, strict=True)):
+        rng = np.random.default_rng(0)  # as the study's own draws: a replicate's line repeats its study's paired
+        per_replicate.append({"study": str(path), "command": results[i].get("command"),
+                              "paired": {f"{method}_vs_{b}": paradox.paired_replicates(
+                                  [(by_method[method], against[b][i])], rng) for b in baselines}})
+    rng, pooled = np.random.default_rng(0), {}
+    for b in baselines:
+        pooled[f"{method}_vs_{b}"] = paradox.paired_replicates(
+            [(by_method[method], theirs) for by_method, theirs in zip(rows, against[b], strict=True)], rng)
+    out = {"command": shlex.join(["python", "benchmarks/paradox_replicates.py", f"studies={studies_arg}",
+                                  f"method={method}", f"baselines={baselines_arg}", f"result={stem}"]),
+           "terrain": terrains.pop(), "method": method, "replicates": len(paths), "courses": len(courses[0]),
+           "shared_baselines": [b for b in baselines if sum(b in m for m in rows) == 1],
+           "pooled": pooled, "per_replicate": per_replicate}
+    return write_result(stem, out)
+
+
+if __name__ == "__main__":
+    run(main)
