@@ -10,9 +10,11 @@ each baseline as the study's ``paired`` has it (``cart.eval.paradox.paired_repli
 resampled with all their replicates' pairs).
 
     python benchmarks/paradox_replicates.py studies=DIR,DIR[,...] [method=cart]
-        [baselines=vision_only,look_only,nominal] [result=STEM]
+        [baselines=vision_only,look_only,nominal] [result=STEM] [figure=PNG]
 
-Writes benchmarks/results/STEM.json (default paradox_replicates).
+Writes benchmarks/results/STEM.json (default paradox_replicates) and a chart of each method's falls
+against its mean trial time, one point per replicate (docs/STEM.png unless ``figure=`` names another
+file): where each model sits between caution and speed.
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ import shlex
 from pathlib import Path
 
 import numpy as np
-from evaluation_bench import check_stem, run, split_arg, write_result
+from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
+from matplotlib.figure import Figure
 
 from cart.errors import ConfigError
 from cart.eval import paradox
@@ -58,14 +61,36 @@ def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str, paths: li
                       f"allowed: in every study (one per replicate) or in exactly one (the same for all)")
 
 
+def plot(path: Path, rows: list[dict[str, list[dict]]], methods: list[str], shared: list[str], title: str) -> None:
+    """Falls (of the courses) against mean trial time per method, one marker per replicate."""
+    fig = Figure(figsize=(6.4, 4.2))
+    ax = fig.add_subplot()
+    markers = "os^Dv<>p"
+    for colour, method in enumerate(methods):
+        holders = [(i, by[method]) for i, by in enumerate(rows) if method in by]
+        for i, trials in holders:
+            label = method if method in shared else f"{method}, replicate {i}"
+            ax.scatter(np.mean([r["time"] for r in trials]), sum(r["fell"] for r in trials), s=60,
+                       color=f"C{colour}", marker="o" if method in shared else markers[i % len(markers)], label=label)
+    ax.set_xlabel("mean trial time (s)")
+    ax.set_ylabel(f"falls (of {len(rows[0][methods[0]])} courses)")
+    ax.set_title(f"{title}: replicate i is the i-th study directory", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+
+
 def main(argv: list[str]) -> dict:
     studies_arg, argv = split_arg(argv, "studies", "")
     method, argv = split_arg(argv, "method", "cart")
     baselines_arg, argv = split_arg(argv, "baselines", BASELINES)
     stem, argv = split_arg(argv, "result", "paradox_replicates")
     check_stem("result=", stem)
+    figure_text, argv = split_arg(argv, "figure", "")
+    figure = Path(figure_text) if figure_text else ROOT / "docs" / f"{stem}.png"
     if argv:
-        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, result=")
+        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, result=, figure=")
     paths = [Path(p) for p in studies_arg.split(",") if p]
     if len(paths) < 2 or len({p.resolve() for p in paths}) != len(paths):
         raise ConfigError(f"studies={studies_arg!r}: two or more different study directories, comma-separated")
@@ -97,11 +122,14 @@ def main(argv: list[str]) -> dict:
     for b in baselines:
         pooled[f"{method}_vs_{b}"] = paradox.paired_replicates(
             [(by_method[method], theirs) for by_method, theirs in zip(rows, against[b], strict=True)], rng)
+    shared, terrain = [b for b in baselines if sum(b in m for m in rows) == 1], terrains.pop()
+    plot(figure, rows, [method, *baselines], shared, terrain)
     out = {"command": shlex.join(["python", "benchmarks/paradox_replicates.py", f"studies={studies_arg}",
-                                  f"method={method}", f"baselines={baselines_arg}", f"result={stem}"]),
-           "terrain": terrains.pop(), "method": method, "replicates": len(paths), "courses": len(courses[0]),
-           "shared_baselines": [b for b in baselines if sum(b in m for m in rows) == 1],
-           "pooled": pooled, "per_replicate": per_replicate}
+                                  f"method={method}", f"baselines={baselines_arg}", f"result={stem}",
+                                  *([f"figure={figure_text}"] if figure_text else [])]),
+           "terrain": terrain, "method": method, "replicates": len(paths), "courses": len(courses[0]),
+           "shared_baselines": shared, "pooled": pooled, "per_replicate": per_replicate,
+           "figure": str(figure.relative_to(ROOT)) if figure.is_relative_to(ROOT) else str(figure)}
     return write_result(stem, out)
 
 

@@ -153,7 +153,9 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     (second / "result.json").write_text((first / "result.json").read_text())
     lines = (first / "trials.csv").read_text().splitlines()
     (second / "trials.csv").write_text("\n".join(x for x in lines if not x.startswith(("nominal,", "look_only,"))))
-    out = bench.main([f"studies={first},{second}", "baselines=nominal,look_only,vision_only"])
+    out = bench.main([f"studies={first},{second}", "baselines=nominal,look_only,vision_only",
+                      f"figure={tmp_path / 'replicates.png'}"])
+    assert (tmp_path / "replicates.png").stat().st_size > 0
     assert out["shared_baselines"] == ["nominal", "look_only"] and out["replicates"] == 2 and out["courses"] == 1
     pooled = out["pooled"]["cart_vs_nominal"]
     assert (pooled["replicates"], pooled["courses"]) == (2, 2)
