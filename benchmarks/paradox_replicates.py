@@ -30,6 +30,7 @@ from matplotlib.figure import Figure
 
 from cart.errors import ConfigError
 from cart.eval import paradox
+from cart.experiments.snow_grass import TRIAL_COLUMNS
 
 BASELINES = "vision_only,look_only,nominal"
 
@@ -40,13 +41,22 @@ def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
         if not (study / name).is_file():
             raise ConfigError(f"studies: {study} has no {name} (the output directory of python -m "
                               f"cart.experiments.snow_grass)")
+    try:
+        result = json.loads((study / "result.json").read_text())
+        str(result["terrain"])
+    except (ValueError, KeyError, TypeError) as err:
+        raise ConfigError(f"studies: {study}/result.json is not a study's result (no course name: {err})") from None
     by_method: dict[str, list[dict]] = {}
     with open(study / "trials.csv", newline="") as f:
-        for r in csv.DictReader(f):
-            by_method.setdefault(r["method"], []).append(
-                {"seed": int(r["seed"]), "success": r["success"] == "True", "fell": r["fell"] == "True",
-                 **{k: float(r[k]) for k in ("time", "distance", "slip", "angular_rate_var")}})
-    return json.loads((study / "result.json").read_text()), by_method
+        for line, r in enumerate(csv.DictReader(f), start=2):
+            try:
+                row = {"seed": int(r["seed"]), "success": r["success"] == "True", "fell": r["fell"] == "True",
+                       **{k: float(r[k]) for k in ("time", "distance", "slip", "angular_rate_var")}}
+            except (KeyError, TypeError, ValueError) as err:
+                raise ConfigError(f"studies: {study}/trials.csv line {line}: not a trial row of "
+                                  f"method, {', '.join(TRIAL_COLUMNS)} ({err})") from None
+            by_method.setdefault(r["method"], []).append(row)
+    return result, by_method
 
 
 def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str, paths: list[Path]) -> list[list[dict]]:

@@ -170,6 +170,9 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     (second / "result.json").write_text(json.dumps({**saved, "terrain": "grass_ice"}))
     with pytest.raises(ConfigError, match="different courses"):
         bench.main([f"studies={first},{second}"])
+    (second / "trials.csv").write_text("method,seed,success\ncart,one,True\n")
+    with pytest.raises(ConfigError, match="trials.csv line 2"):
+        bench.main([f"studies={first},{second}"])
 
 
 def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is(trained_checkpoint):
