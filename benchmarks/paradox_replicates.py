@@ -59,13 +59,15 @@ def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
     return result, by_method
 
 
-def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str, paths: list[Path]) -> list[list[dict]]:
-    """The baseline's rows to pair with each replicate: its own, or the one directory's that holds them."""
+def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,
+                  paths: list[Path]) -> tuple[list[list[dict]], bool]:
+    """The baseline's rows to pair with each replicate (its own, or the one directory's that holds
+    them), and whether they are that one directory's, shared by every replicate."""
     holders = [rows[baseline] for rows in studies if baseline in rows]
     if len(holders) == len(studies):
-        return holders
+        return holders, False
     if len(holders) == 1:
-        return holders * len(studies)
+        return holders * len(studies), True
     held = ", ".join(str(p) for p, rows in zip(paths, studies, strict=True) if baseline in rows)
     raise ConfigError(f"baselines: {baseline} is in {len(holders)} of {len(studies)} studies ({held or 'none'}); "
                       f"allowed: in every study (one per replicate) or in exactly one (the same for all)")
@@ -121,7 +123,8 @@ def main(argv: list[str]) -> dict:
     baselines = [b for b in baselines_arg.split(",") if b and any(b in by_method for by_method in rows)]
     if not baselines:
         raise ConfigError(f"baselines={baselines_arg}: none is in any study's trials.csv")
-    against = {b: baseline_rows(rows, b, paths) for b in baselines}
+    found = {b: baseline_rows(rows, b, paths) for b in baselines}
+    against, shared = {b: r for b, (r, _) in found.items()}, [b for b, (_, one) in found.items() if one]
     per_replicate = []
     for i, (path, by_method) in enumerate(zip(paths, rows, strict=True)):
         rng = np.random.default_rng(0)  # as the study's own draws: a replicate's line repeats its study's paired
@@ -132,7 +135,7 @@ def main(argv: list[str]) -> dict:
     for b in baselines:
         pooled[f"{method}_vs_{b}"] = paradox.paired_replicates(
             [(by_method[method], theirs) for by_method, theirs in zip(rows, against[b], strict=True)], rng)
-    shared, terrain = [b for b in baselines if sum(b in m for m in rows) == 1], terrains.pop()
+    terrain = terrains.pop()
     plot(figure, rows, [method, *baselines], shared, terrain)
     out = {"command": shlex.join(["python", "benchmarks/paradox_replicates.py", f"studies={studies_arg}",
                                   f"method={method}", f"baselines={baselines_arg}", f"result={stem}",
