@@ -95,8 +95,8 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     library = build_library(OmegaConf.to_object(cfg.tss))
     ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
-    policy = make_policy(method, library, model, rule=selection_rule(cfg.eval),  # unset keys: each model its own
-                         look_table=look_commands(cfg.eval))
+    policy = make_policy(method, library, model, float(cfg.eval.conservative_alpha),  # unset rule keys: each its own
+                         rule=selection_rule(cfg.eval), look_table=look_commands(cfg.eval))
     scores: list[np.ndarray] = []
     if method == "oracle":  # its scores are minus each candidate's labelled cost: kept for the expected-cost table
         policy = _KeepScores(policy, scores)
@@ -407,6 +407,8 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
               "selection_rule": selection_rule(cfg.eval).as_dict(),  # both models' overrides (null: each its own)
               "applied_rules": rules,  # the margin and hold each model ran with (its own where the above is null)
               "look_commands": look_commands(cfg.eval),  # look_only's table (null: not set)
+              # the constant command's speed (benchmarks/paradox_replicates.py draws its trade-off line from it)
+              "conservative_alpha": float(cfg.eval.conservative_alpha) if "conservative" in s.methods else None,
               **{k: v for k, v in compared.items() if k != "command_tables"},
               "oracle_table": compared.get("command_tables", {}).get("oracle", {}),
               "cart_table": compared.get("command_tables", {}).get("cart", {}),
