@@ -10,11 +10,18 @@ each baseline as the study's ``paired`` has it (``cart.eval.paradox.paired_repli
 resampled with all their replicates' pairs).
 
     python benchmarks/paradox_replicates.py studies=DIR,DIR[,...] [method=cart]
-        [baselines=vision_only,look_only,nominal] [result=STEM] [figure=PNG]
+        [baselines=vision_only,look_only,nominal] [constants=DIR,DIR,...] [result=STEM] [figure=PNG]
 
 Writes benchmarks/results/STEM.json (default paradox_replicates) and a chart of each method's falls
 against its mean trial time, one point per replicate (docs/STEM.png unless ``figure=`` names another
 file): where each model sits between caution and speed.
+
+``constants`` names studies of one constant command each (``study.methods=[conservative]`` with
+``eval.conservative_alpha=A``) on the same courses. With nominal (the constant 1.0) they draw the
+constant-command line (``cart.eval.paradox.constant_line``), and every method gets its falls above
+that line at its own mean time, per replicate and pooled, with the main method's difference to each
+baseline (``line`` in the file; ``falls_above_line``): does a model buy more safety for its time
+than a command that never looks or feels could?
 """
 
 from __future__ import annotations
@@ -73,10 +80,18 @@ def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,
                       f"allowed: in every study (one per replicate) or in exactly one (the same for all)")
 
 
-def plot(path: Path, rows: list[dict[str, list[dict]]], methods: list[str], shared: list[str], title: str) -> None:
-    """Falls (of the courses) against mean trial time per method, one marker per replicate."""
+def plot(path: Path, rows: list[dict[str, list[dict]]], methods: list[str], shared: list[str], title: str,
+         line: dict | None = None) -> None:
+    """Falls (of the courses) against mean trial time per method, one marker per replicate, and the
+    constant-command line where there is one."""
     fig = Figure(figsize=(6.4, 4.2))
     ax = fig.add_subplot()
+    if line:
+        vertices = np.array(line["line"])
+        ax.plot(vertices[:, 0], vertices[:, 1], color="0.6", lw=1, zorder=0, label="constant-command line")
+        for alpha, (t, falls) in line["points"].items():
+            ax.scatter(t, falls, marker="x", color="0.4", zorder=1)
+            ax.annotate(f"alpha {alpha}", (t, falls), textcoords="offset points", xytext=(4, 4), fontsize=7)
     markers = "os^Dv<>p"
     for colour, method in enumerate(methods):
         holders = [(i, by[method]) for i, by in enumerate(rows) if method in by]
@@ -93,16 +108,49 @@ def plot(path: Path, rows: list[dict[str, list[dict]]], methods: list[str], shar
     fig.savefig(path, dpi=110, bbox_inches="tight")
 
 
+def constant_line_block(constants_arg: str, terrain: str, courses: list[int], rows: list[dict[str, list[dict]]],
+                        method: str, baselines: list[str], shared: list[str]) -> dict:
+    """The constant-command line from the ``constants`` studies (and nominal, the constant 1.0, where a
+    study holds it) and each method's falls above it (:func:`cart.eval.paradox.falls_above_line`)."""
+    constants: dict[str, list[dict]] = {}
+    for path in [Path(p) for p in constants_arg.split(",") if p]:
+        result, by_method = study_rows(path)
+        alpha = result.get("conservative_alpha")
+        if "conservative" not in by_method or not isinstance(alpha, (int, float)):
+            raise ConfigError(f"constants: {path} is not a constant-command study (its trials.csv needs conservative "
+                              f"rows and its result.json conservative_alpha: study.methods=[conservative])")
+        if result["terrain"] != terrain or sorted(r["seed"] for r in by_method["conservative"]) != courses:
+            raise ConfigError(f"constants: {path} drove other courses than the studies ({result['terrain']}); "
+                              f"use the same terrain, study.compare_trials and eval split")
+        if f"{alpha:g}" in constants:
+            raise ConfigError(f"constants: two studies of alpha {alpha:g}; one per constant command")
+        constants[f"{alpha:g}"] = by_method["conservative"]
+    nominal = [by["nominal"] for by in rows if "nominal" in by]
+    if nominal and "1" not in constants:
+        constants["1"] = nominal[0]
+    if len(constants) < 2:
+        raise ConfigError(f"constants={constants_arg}: the line needs two constant commands (with nominal's, if a "
+                          f"study holds it); found {', '.join(constants) or 'none'}")
+    scored = {m: [by[m] for by in rows if m in by][:1 if m in shared else None] for m in [method, *baselines]}
+    line = paradox.falls_above_line(scored, list(constants.values()), np.random.default_rng(0),
+                                    tuple((method, b) for b in baselines))
+    line["points"] = {alpha: [float(np.mean([r["time"] for r in c])), int(sum(r["fell"] for r in c))]
+                      for alpha, c in sorted(constants.items(), key=lambda kv: float(kv[0]))}
+    return line
+
+
 def main(argv: list[str]) -> dict:
     studies_arg, argv = split_arg(argv, "studies", "")
     method, argv = split_arg(argv, "method", "cart")
     baselines_arg, argv = split_arg(argv, "baselines", BASELINES)
+    constants_arg, argv = split_arg(argv, "constants", "")
     stem, argv = split_arg(argv, "result", "paradox_replicates")
     check_stem("result=", stem)
     figure_text, argv = split_arg(argv, "figure", "")
     figure = Path(figure_text) if figure_text else ROOT / "docs" / f"{stem}.png"
     if argv:
-        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, result=, figure=")
+        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, constants=, result=, "
+                          "figure=")
     paths = [Path(p) for p in studies_arg.split(",") if p]
     if len(paths) < 2 or len({p.resolve() for p in paths}) != len(paths):
         raise ConfigError(f"studies={studies_arg!r}: two or more different study directories, comma-separated")
@@ -136,12 +184,16 @@ def main(argv: list[str]) -> dict:
         pooled[f"{method}_vs_{b}"] = paradox.paired_replicates(
             [(by_method[method], theirs) for by_method, theirs in zip(rows, against[b], strict=True)], rng)
     terrain = terrains.pop()
-    plot(figure, rows, [method, *baselines], shared, terrain)
+    line = constant_line_block(constants_arg, terrain, courses[0], rows, method, baselines, shared) \
+        if constants_arg else None
+    plot(figure, rows, [method, *baselines], shared, terrain, line)
     out = {"command": shlex.join(["python", "benchmarks/paradox_replicates.py", f"studies={studies_arg}",
-                                  f"method={method}", f"baselines={baselines_arg}", f"result={stem}",
+                                  f"method={method}", f"baselines={baselines_arg}",
+                                  *([f"constants={constants_arg}"] if constants_arg else []), f"result={stem}",
                                   *([f"figure={figure_text}"] if figure_text else [])]),
            "terrain": terrain, "method": method, "replicates": len(paths), "courses": len(courses[0]),
            "shared_baselines": shared, "pooled": pooled, "per_replicate": per_replicate,
+           **({"falls_above_line": line} if line else {}),
            "figure": str(figure.relative_to(ROOT)) if figure.is_relative_to(ROOT) else str(figure)}
     return write_result(stem, out)
 

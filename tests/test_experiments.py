@@ -77,7 +77,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
                           "study.compare_trials=1", f"study.results_json={tmp_path / 'paradox.json'}",
-                          "eval.hold=true", "eval.margin=10.0", "study.methods=[nominal,cart,oracle,look_only]",
+                          "eval.hold=true", "eval.margin=10.0", "eval.conservative_alpha=0.8",
+                          "study.methods=[nominal,cart,oracle,look_only,conservative]",
                           "eval.look_commands={snow:[0.6,0.0],grass:[1.2,0.0]}"))
     saved = json.loads((tmp_path / "paradox.json").read_text())
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
@@ -90,8 +91,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
                                                "speedup_cost": 0.0, "max_alpha_step": None}}
     assert saved["command"].startswith("python -m cart.experiments.snow_grass ") and "study.compare_trials=1" in saved[
         "command"]
-    assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only"}
-    assert saved["look_commands"] == {"snow": [0.6, 0.0], "grass": [1.2, 0.0]}
+    assert set(saved["methods"]) == {"nominal", "cart", "oracle", "look_only", "conservative"}
+    assert saved["look_commands"] == {"snow": [0.6, 0.0], "grass": [1.2, 0.0]} and saved["conservative_alpha"] == 0.8
     for metrics in saved["methods"].values():
         assert {"time", "slip", "slip_per_m", "fell", "angular_rate_var"} <= set(metrics)
     assert saved["paired"]["cart_vs_nominal"]["courses"] == 1  # the same held-out course, paired by seed
@@ -103,7 +104,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     assert pairs["both"] + pairs["only_a"] == saved["paired"]["cart_vs_nominal"]["falls"][0]
     assert pairs["both"] + pairs["only_b"] == saved["paired"]["cart_vs_nominal"]["falls"][1]
     trials = (tmp_path / "out" / "trials.csv").read_text().splitlines()
-    assert trials[0].startswith("method,seed,") and len(trials) == 1 + 4  # one row per method's trial
+    assert trials[0].startswith("method,seed,") and len(trials) == 1 + 5  # one row per method's trial
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
     assert set(saved["oracle_best_commands"]) == set(saved["oracle_commands"])  # expected-cost bests, same surfaces
     assert all(len(v["costs"]) == 12 for v in saved["oracle_expected_cost_table"].values())  # every constant command
@@ -112,7 +113,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     assert saved["switch_fraction"] is None or 0.0 <= saved["switch_fraction"] <= 1.0
     assert saved["held_visits"] >= 0 and (saved["feel_share"] is None or 0.0 <= saved["feel_share"] <= 1.0)
     profiles = rows(tmp_path / "out" / "profiles.csv")
-    assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle", "look_only"}
+    assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle", "look_only", "conservative"}
+    assert {float(r["alpha"]) for r in profiles if r["method"] == "conservative"} == {0.8}  # eval's, not 0.6
     assert {"seed", "decision", "surface", "alpha", "dh"} <= set(profiles[0])
     # look_only commands its table's entry for the look under the base, whatever the feel; nominal elsewhere
     table = {"snow": 0.6, "grass": 1.2}
@@ -145,14 +147,15 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
 
 def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     """benchmarks/paradox_replicates.py on the study's directory and a second replicate of it whose
-    nominal and look_only rows are gone: those two are then the first study's, shared by both."""
+    nominal, look_only and constant rows are gone: the first two are then the first study's, shared by both."""
     bench = load_benchmark("paradox_replicates")
     monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
     first, second = tmp_path / "out", tmp_path / "replicate"
     second.mkdir()
     (second / "result.json").write_text((first / "result.json").read_text())
     lines = (first / "trials.csv").read_text().splitlines()
-    (second / "trials.csv").write_text("\n".join(x for x in lines if not x.startswith(("nominal,", "look_only,"))))
+    dropped = ("nominal,", "look_only,", "conservative,")
+    (second / "trials.csv").write_text("\n".join(x for x in lines if not x.startswith(dropped)))
     out = bench.main([f"studies={first},{second}", "baselines=nominal,look_only,vision_only",
                       f"figure={tmp_path / 'replicates.png'}"])
     assert (tmp_path / "replicates.png").stat().st_size > 0
@@ -162,6 +165,15 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     assert pooled["falls"] == [2 * f for f in saved["paired"]["cart_vs_nominal"]["falls"]]
     assert pooled["slip_ratio"] == pytest.approx(saved["paired"]["cart_vs_nominal"]["slip_ratio"])
     assert json.loads((tmp_path / "paradox_replicates.json").read_text())["pooled"].keys() == out["pooled"].keys()
+    # the study's constant 0.8 with nominal's 1.0 draws the constant-command line
+    lined = bench.main([f"studies={first},{second}", "baselines=nominal,look_only", f"constants={first}",
+                        f"figure={tmp_path / 'replicates.png'}"])["falls_above_line"]
+    assert set(lined["points"]) == {"0.8", "1"} and lined["courses"] == 1
+    assert lined["methods"]["nominal"]["value"] == pytest.approx(0.0)  # a vertex of its own line
+    assert len(lined["methods"]["cart"]["per_replicate"]) == 2 and len(lined["methods"]["look_only"]["time"]) == 1
+    assert set(lined["contrasts"]) == {"cart_minus_nominal", "cart_minus_look_only"}
+    with pytest.raises(ConfigError, match="constants: .* not a constant-command study"):
+        bench.main([f"studies={first},{second}", f"constants={second}"])
     refusals = {"method=vision_only": "method=vision_only", "baselines=vision_only": "baselines=vision_only",
                 f"studies={first}": "studies="}
     for arg, key in refusals.items():

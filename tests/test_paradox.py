@@ -151,6 +151,36 @@ def test_paired_replicates_pools_seeds_and_shares_a_seed_free_baseline():
     assert one == alone and one["replicates"] == 1
 
 
+def test_constant_line_is_the_lower_hull_and_falls_above_it_are_read_at_each_methods_time():
+    # (time, fall rate): the middle point above the chord is no vertex, a point below it is
+    assert paradox.constant_line([(30, 0.0), (10, 1.0), (20, 0.9)]).tolist() == [[10, 1.0], [30, 0.0]]
+    assert paradox.constant_line([(30, 0.0), (10, 1.0), (20, 0.2)]).tolist() == [[10, 1.0], [20, 0.2], [30, 0.0]]
+    assert paradox.constant_line([(10, 1.0), (10, 0.5), (30, 0.0)]).tolist() == [[10, 0.5], [30, 0.0]]
+
+    def rows(times, falls):
+        return [{"seed": k, "time": t, "fell": f} for k, (t, f) in enumerate(zip(times, falls, strict=True))]
+
+    fast = rows([10] * 4, [True] * 4)  # a constant that falls everywhere at 10 s
+    slow = rows([30] * 4, [False] * 4)  # one that never falls, at 30 s
+    below = rows([20] * 4, [True, False, False, False])  # line: 2 of 4 falls at 20 s; it has 1
+    above = rows([20] * 4, [True, True, True, False])
+    slowest = rows([40] * 4, [True, False, False, False])  # beyond the line: held to the slow constant's 0 falls
+    out = paradox.falls_above_line({"cart": [below, above], "twin": [above], "slowest": [slowest]}, [fast, slow],
+                                   np.random.default_rng(0), contrasts=(("cart", "twin"),), n_boot=200)
+    assert out["courses"] == 4 and out["line"] == [[10.0, 4.0], [30.0, 0.0]]
+    cart = out["methods"]["cart"]
+    assert cart["per_replicate"] == [-1.0, 1.0] and cart["value"] == 0.0 and cart["falls"] == [1, 3]
+    assert out["methods"]["twin"]["value"] == 1.0 and out["contrasts"]["cart_minus_twin"]["value"] == -1.0
+    assert out["contrasts"]["cart_minus_twin"]["per_replicate"] is None  # two models against one
+    assert out["methods"]["slowest"]["value"] == 1.0 and out["methods"]["slowest"]["beyond_line"] == ["slower"]
+    assert cart["beyond_line"] == [None, None] and out["methods"]["twin"]["beyond_line"] == [None]
+    twins = paradox.falls_above_line({"cart": [below, above], "twin": [above, below]}, [fast, slow],
+                                     np.random.default_rng(0), contrasts=(("cart", "twin"),), n_boot=20)
+    assert twins["contrasts"]["cart_minus_twin"]["per_replicate"] == [-2.0, 2.0]
+    lo, hi = out["methods"]["twin"]["ci95"]
+    assert lo <= 1.0 <= hi and lo < hi  # resampling courses moves the twin's falls and the line's
+
+
 def test_fall_hazard_counts_the_changes_of_command_before_falls_per_feel():
     fell = {"alpha_profile": [0.6, 0.6, 0.8, 0.6], "fell": True,
             "surface_profile": ["grass/grass", "grass/powder", "grass/powder", "grass/powder"]}

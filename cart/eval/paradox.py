@@ -192,6 +192,73 @@ def paired_replicates(replicates: list[tuple[list[dict], list[dict]]], rng: np.r
     return out
 
 
+def constant_line(points: list[tuple[float, float]]) -> np.ndarray:
+    """The lower convex hull, by time, of constant commands' (mean trial time, fall rate) points:
+    what drawing one of those commands at random per course reaches in expectation, so the lowest
+    fall rate a feel-blind constant command buys at each mean time. [vertex, (time, rate)]."""
+    lowest: dict[float, float] = {}
+    for t, rate in points:  # of equal times only the lowest rate can be on the hull
+        lowest[t] = min(rate, lowest.get(t, rate))
+    hull: list[tuple[float, float]] = []
+    for p in sorted(lowest.items()):
+        while len(hull) >= 2 and ((hull[-1][0] - hull[-2][0]) * (p[1] - hull[-2][1])
+                                  - (hull[-1][1] - hull[-2][1]) * (p[0] - hull[-2][0])) <= 0:
+            hull.pop()  # hull[-1] lies on or above the chord from hull[-2] to p
+        hull.append(p)
+    return np.array(hull, dtype=float)
+
+
+def falls_above_line(methods: dict[str, list[list[dict]]], constants: list[list[dict]], rng: np.random.Generator,
+                     contrasts: tuple[tuple[str, str], ...] = (), n_boot: int = 1000, q: float = 0.95) -> dict:
+    """How many falls (of the courses) each method has above the constant-command line
+    (:func:`constant_line` through ``constants``, each one command's rows) at its own mean trial
+    time: negative is below the line, fewer falls than any mix of constant commands as slow. A
+    method's value is the mean over its replicates (``methods[name]``: one row list per model);
+    beyond the line's ends the nearest end's rate holds (a method slower than the slowest constant
+    is held to that constant's falls). Courses (rows paired by ``seed``: those every list drove)
+    are resampled with all their rows, the constants' included, for 95 % CIs of each method's value
+    and of each (a, b) of ``contrasts``: a's value minus b's, both over the same draws, and replicate
+    by replicate where both have as many. The CIs are over courses for these models: how much the
+    value moves from one training seed to the next is what ``per_replicate`` shows."""
+    lists = [rows for reps in methods.values() for rows in reps] + list(constants)
+    courses = sorted(set.intersection(*({int(r["seed"]) for r in rows} for rows in lists)))
+
+    def grid(rows: list[dict]) -> np.ndarray:  # [course, (time, fell)]
+        by_seed = {int(r["seed"]): r for r in rows}
+        return np.array([(float(by_seed[c]["time"]), float(bool(by_seed[c]["fell"]))) for c in courses])
+
+    const = [grid(rows) for rows in constants]
+    mine = {name: [grid(rows) for rows in reps] for name, reps in methods.items()}
+    n = len(courses)
+
+    def values(idx: np.ndarray) -> tuple[np.ndarray, dict[str, list[float]]]:
+        line = constant_line([tuple(g[idx].mean(axis=0)) for g in const])
+        return line, {name: [n * (g[idx, 1].mean() - np.interp(g[idx, 0].mean(), line[:, 0], line[:, 1]))
+                             for g in reps] for name, reps in mine.items()}
+
+    line, whole = values(np.arange(n))
+    draws = [values(rng.integers(0, n, n))[1] for _ in range(n_boot)]
+    lo_q, hi_q = (1 - q) / 2, (1 + q) / 2
+
+    def summary(value: float, samples: list[float]) -> dict:
+        return {"value": float(value), "ci95": [float(np.quantile(samples, lo_q)), float(np.quantile(samples, hi_q))]}
+
+    out: dict = {"courses": n, "line": [[float(t), float(n * f)] for t, f in line], "methods": {}, "contrasts": {}}
+    for name, reps in mine.items():
+        times = [float(g[:, 0].mean()) for g in reps]
+        out["methods"][name] = {**summary(np.mean(whole[name]), [np.mean(d[name]) for d in draws]),
+                                "per_replicate": [float(v) for v in whole[name]], "time": times,
+                                "falls": [int(g[:, 1].sum()) for g in reps],
+                                "beyond_line": [None if np.isclose(t, line[:, 0]).any() or line[0, 0] < t < line[-1, 0]
+                                                else ("slower" if t > line[-1, 0] else "faster") for t in times]}
+    for a, b in contrasts:
+        paired = len(whole[a]) == len(whole[b])  # replicate i of each: models of the same training seed
+        out["contrasts"][f"{a}_minus_{b}"] = {
+            **summary(np.mean(whole[a]) - np.mean(whole[b]), [np.mean(d[a]) - np.mean(d[b]) for d in draws]),
+            "per_replicate": [float(x - y) for x, y in zip(whole[a], whole[b], strict=True)] if paired else None}
+    return out
+
+
 def fall_discordance(a: list[bool], b: list[bool]) -> dict:
     """Falls of two methods on the same courses: on how many both fell, only ``a``, only ``b``,
     and the exact two-sided sign test on the discordant courses (McNemar's exact test): the
