@@ -20,8 +20,8 @@ file): where each model sits between caution and speed.
 ``eval.conservative_alpha=A``) on the same courses. With nominal (the constant 1.0) they draw the
 constant-command line (``cart.eval.paradox.constant_line``), and every method gets its falls above
 that line at its own mean time, per replicate and pooled, with the main method's difference to each
-baseline (``line`` in the file; ``falls_above_line``): does a model buy more safety for its time
-than a command that never looks or feels could?
+baseline (the file's ``falls_above_line``): does a model buy more safety for its time than a command
+that never looks or feels could?
 """
 
 from __future__ import annotations
