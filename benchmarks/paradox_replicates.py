@@ -132,10 +132,10 @@ def constant_line_block(constants_arg: str, terrain: str, courses: list[int], ro
         raise ConfigError(f"constants={constants_arg}: the line needs two constant commands (with nominal's, if a "
                           f"study holds it); found {', '.join(constants) or 'none'}")
     scored = {m: [by[m] for by in rows if m in by][:1 if m in shared else None] for m in [method, *baselines]}
-    line = paradox.falls_above_line(scored, list(constants.values()), np.random.default_rng(0),
+    alphas = sorted(constants, key=float)
+    line = paradox.falls_above_line(scored, [constants[a] for a in alphas], np.random.default_rng(0),
                                     tuple((method, b) for b in baselines))
-    line["points"] = {alpha: [float(np.mean([r["time"] for r in c])), int(sum(r["fell"] for r in c))]
-                      for alpha, c in sorted(constants.items(), key=lambda kv: float(kv[0]))}
+    line["points"] = dict(zip(alphas, line.pop("constants"), strict=True))  # each constant's point, by its alpha
     return line
 
 

@@ -168,6 +168,7 @@ def test_constant_line_is_the_lower_hull_and_falls_above_it_are_read_at_each_met
     out = paradox.falls_above_line({"cart": [below, above], "twin": [above], "slowest": [slowest]}, [fast, slow],
                                    np.random.default_rng(0), contrasts=(("cart", "twin"),), n_boot=200)
     assert out["courses"] == 4 and out["line"] == [[10.0, 4.0], [30.0, 0.0]]
+    assert out["constants"] == [[10.0, 4], [30.0, 0]]  # each constant's (mean time, falls)
     cart = out["methods"]["cart"]
     assert cart["per_replicate"] == [-1.0, 1.0] and cart["value"] == 0.0 and cart["falls"] == [1, 3]
     assert out["methods"]["twin"]["value"] == 1.0 and out["contrasts"]["cart_minus_twin"]["value"] == -1.0

@@ -243,7 +243,9 @@ def falls_above_line(methods: dict[str, list[list[dict]]], constants: list[list[
     def summary(value: float, samples: list[float]) -> dict:
         return {"value": float(value), "ci95": [float(np.quantile(samples, lo_q)), float(np.quantile(samples, hi_q))]}
 
-    out: dict = {"courses": n, "line": [[float(t), float(n * f)] for t, f in line], "methods": {}, "contrasts": {}}
+    out: dict = {"courses": n, "line": [[float(t), float(n * f)] for t, f in line],
+                 "constants": [[float(g[:, 0].mean()), int(g[:, 1].sum())] for g in const],  # (time, falls) each
+                 "methods": {}, "contrasts": {}}
     for name, reps in mine.items():
         times = [float(g[:, 0].mean()) for g in reps]
         out["methods"][name] = {**summary(np.mean(whole[name]), [np.mean(d[name]) for d in draws]),
