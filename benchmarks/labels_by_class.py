@@ -54,18 +54,21 @@ def surfaces_of(rows: list[dict], vocab: dict[str, list[str]]) -> list[str]:
 
 
 @torch.no_grad()
-def decisions(model, samples, margin: float) -> tuple[list[tuple[float, float]], np.ndarray | None]:
-    """The first command of the model's chosen sequence per sample, and its fall probabilities [N, K]."""
+def decisions(model, samples, margin: float) -> tuple[list[tuple[float, float]], dict[str, np.ndarray]]:
+    """The first command of the model's chosen sequence per sample, and its per-candidate head
+    outputs [N, K] where it has them: ``fall_prob`` and ``advantage``."""
     model.eval()
     device = next(model.parameters()).device
-    firsts, probs = [], []
+    firsts, heads = [], {"fall_prob": [], "advantage": []}
     for batch in DataLoader(samples, batch_size=64, shuffle=False):
         batch = {k: v.to(device) for k, v in batch.items()}
         chosen, out = model.choose(model.context(batch), margin)
         firsts += [tuple(round(float(x), 2) for x in model.sequences[k, 0]) for k in chosen.tolist()]
         if "fall_logit" in out:
-            probs.append(torch.sigmoid(out["fall_logit"]).cpu().numpy())
-    return firsts, (np.concatenate(probs) if probs else None)
+            heads["fall_prob"].append(torch.sigmoid(out["fall_logit"]).cpu().numpy())
+        if "advantage" in out:
+            heads["advantage"].append(out["advantage"].cpu().numpy())
+    return firsts, {key: np.concatenate(parts) for key, parts in heads.items() if parts}
 
 
 def plot(path: Path, labels: dict, models: dict) -> None:
@@ -131,19 +134,21 @@ def main(argv: list[str]) -> dict:
     labels = label_table(np.stack([s["costs"].numpy() for s in rows]), np.stack([s["fell"].numpy() for s in rows]),
                          surfaces, constants)
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    models = {}
+    models, prices = {}, {}  # per model: its decisions per class; the J of a fall its rule uses
     for path in paths:
         model, card = load_model(path)
         if card.library_hash != library.content_hash:
             raise ConfigError(f"ckpt={path}: trained with TSS library {card.library_hash}, the samples hold "
                               f"{library.content_hash}; pass the overrides it was trained with")
-        firsts, probs = decisions(model.to(device), samples, margin)
-        models[str(path)] = decision_table(firsts, surfaces, probs, constants)
+        firsts, heads = decisions(model.to(device), samples, margin)
+        models[str(path)] = decision_table(firsts, surfaces, heads.get("fall_prob"), constants,
+                                           heads.get("advantage"), model.nominal_index, model.fall_cost)
+        prices[str(path)] = model.fall_cost
     plot(figure, labels, models)
     result = {"command": shlex.join(["python", "benchmarks/labels_by_class.py", *argv]),
               "source": source, "dataset": str(directory), "samples": len(samples),
               "difficulty": difficulty if source == "probe" else list(cfg.data.difficulty_range),
-              "margin": margin, "in_sample": source == "train", "labels": labels, "models": models,
+              "margin": margin, "in_sample": source == "train", "labels": labels, "models": models, "fall_cost": prices,
               "figure": str(figure.relative_to(ROOT)) if figure.is_relative_to(ROOT) else str(figure)}
     write_result(stem, result)
     return {"samples": len(samples), "classes": {s: {"samples": v["samples"], "expected_best": v["expected_best"],

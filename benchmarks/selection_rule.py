@@ -5,8 +5,9 @@ applied now instead of the nominal). Each (hold, margin) drives ``trials`` valid
 ``eval.terrains``; the best success rate wins, ties broken by the lower mean rollout cost, as in
 ``cart.eval.margin``. With margin 0 the hold rule changes nothing, so it is run once (hold=false). ``eval.fall_cost=C``
 prices a predicted fall at C J instead of the model's own price (its training ``cost.fall_penalty``
-or a stored choice) for the whole table; run one table per price and compare them on validation.
-The price the table ran under is stored with the margin and hold rule.
+or a stored choice) for the whole table; ``fall_costs=none,2,5,10`` tables the price as one more
+dimension instead (none: the model's own), so the decision-time price is chosen on validation
+with the rest. The price the chosen rule ran under is stored with the margin and hold rule.
 ``speedups=1,2,3`` adds the speed-up delay (``eval.speedup_after``: decisions in a row a faster
 command must be chosen before it applies) as a third dimension of the table; 1 (the default) is
 the paper's rule, at once. ``speedup_costs=0,0.02,0.05`` likewise tables the speed-up cost
@@ -21,7 +22,7 @@ otherwise pass it as the ``override`` the result names. Writes benchmarks/result
 stay in ``out=DIR`` (resumable).
 
     python benchmarks/selection_rule.py ckpt=PATH [experiment=NAME ...evaluation overrides] [result=STEM]
-        [margins=0,0.02,0.05,0.1] [speedups=1] [speedup_costs=0] [alpha_steps=none]
+        [margins=0,0.02,0.05,0.1] [speedups=1] [speedup_costs=0] [alpha_steps=none] [fall_costs=none]
         [trials=30] [store=false] [out=DIR]
 """
 
@@ -56,6 +57,7 @@ def main(argv: list[str]) -> dict:
     speedups_text, rest = split_arg(rest, "speedups", "1")
     tolls_text, rest = split_arg(rest, "speedup_costs", "0")
     steps_text, rest = split_arg(rest, "alpha_steps", "none")
+    prices_text, rest = split_arg(rest, "fall_costs", "none")
     trials_text, rest = split_arg(rest, "trials", "30")
     ckpt_text, rest = split_arg(rest, "ckpt", "")
     store_text, rest = split_arg(rest, "store", "false")
@@ -77,20 +79,31 @@ def main(argv: list[str]) -> dict:
     steps = [None if x == "none" else _numbers("alpha_steps", x)[0] for x in steps_text.split(",")]
     if any(x is not None and x <= 0 for x in steps):
         raise ConfigError(f"alpha_steps={steps_text}: none or numbers > 0 (the most alpha may change per decision)")
+    prices = [None if x == "none" else _numbers("fall_costs", x)[0] for x in prices_text.split(",")]
+    if any(x is not None and x < 0 for x in prices):
+        raise ConfigError(f"fall_costs={prices_text}: none or numbers >= 0 (J of a predicted fall)")
     trials = int(trials_text)
     ckpt = Path(ckpt_text)
     if not ckpt_text or not ckpt.is_file():
         raise ConfigError(f"ckpt={ckpt_text}: no model file there (a train.py run's model.pt)")
     cfg = evaluation_config(overrides)
+    if prices != [None] and cfg.eval.get("fall_cost") is not None:
+        raise ConfigError("eval.fall_cost: give fall_costs=C[,C...] instead when the price is tabled")
     for key, option in (("speedup_after", "speedups=K[,K...]"), ("speedup_cost", "speedup_costs=C[,C...]"),
                         ("max_alpha_step", "alpha_steps=none|S[,...]")):
         if cfg.eval.get(key) is not None:
             raise ConfigError(f"eval.{key}: selection_rule.py tables it itself; give {option}")
     own = load_model(ckpt)[0]
+    fixed = cfg.eval.get("fall_cost")  # one price for the whole table: the override, else the model's own
+    fixed = float(own.fall_cost if fixed is None else fixed)
     rows = []
-    for step, toll, after, hold in itertools.product(steps, tolls, [int(k) for k in speedups], (False, True)):
+    for price, step, toll, after, hold in itertools.product(prices, steps, tolls, [int(k) for k in speedups],
+                                                            (False, True)):
+        price = fixed if price is None else float(price)
         run_cfg = cfg.copy()
         with open_dict(run_cfg):
+            # the model's own price unset, as a plain evaluation runs it: one trial key for both
+            run_cfg.eval.fall_cost = None if price == own.fall_cost else price
             # the model's own delay and toll unset, as a plain evaluation runs them: one trial key for both
             run_cfg.eval.hold = hold
             run_cfg.eval.speedup_after = None if after == own.speedup_after else after
@@ -102,16 +115,16 @@ def main(argv: list[str]) -> dict:
                 run_cfg.eval.max_alpha_step = step
         candidates = [m for m in margins if not (hold and m == 0)]
         if candidates:  # the paper's rule keeps the layout of the tables before these existed (resumable)
-            where = (out / (f"alpha_step_{step:g}" if step is not None else "")
+            where = (out / (f"fall_cost_{price:g}" if price != fixed else "")
+                     / (f"alpha_step_{step:g}" if step is not None else "")
                      / (f"speedup_cost_{toll:g}" if toll > 0 else "") / (f"speedup_{after}" if after > 1 else "")
                      / ("hold" if hold else "no_hold"))
             table = margin_table(run_cfg, ckpt, candidates, trials, where)
-            rows += [{"hold": hold, "speedup_after": after, "speedup_cost": toll, "max_alpha_step": step, **row}
-                     for row in table]
+            rows += [{"fall_cost": price, "hold": hold, "speedup_after": after, "speedup_cost": toll,
+                      "max_alpha_step": step, **row} for row in table]
     best = best_row(rows)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
-    price = cfg.eval.get("fall_cost")  # the price every run used: the override, else the model's own
-    price = float(own.fall_cost if price is None else price)
+    price = best["fall_cost"]
     chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price,
               "speedup_after": best["speedup_after"], "speedup_cost": best["speedup_cost"],
               "max_alpha_step": best["max_alpha_step"]}

@@ -49,6 +49,24 @@ def test_decisions_are_shares_per_class_with_mean_fall_probabilities():
     assert "fall_prob" not in decision_table(firsts, ["a/a"] * 4)["a/a"]  # a model without a fall head
 
 
+def test_the_decision_splits_into_the_cost_heads_advantage_and_the_priced_fall_term():
+    # two grass samples, candidates 0.6 (index 0), a ramp (1), 0.8 (2); the nominal is index 1 here
+    firsts = [(0.6, 0.0), (0.6, 0.0)]
+    probs = np.array([[0.01, 0.02, 0.03], [0.03, 0.02, 0.05]])
+    advantage = np.array([[0.04, 0.0, 0.00], [0.02, 0.0, 0.02]])
+    table = decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage, nominal=1, fall_cost=20.0)
+    row = table["grass/grass"]
+    assert row["advantage"] == pytest.approx({"0.60,+0.00": 0.03, "0.80,+0.00": 0.01})
+    # 20 J x (p_k - p_nominal): 0.6 at 20 x 0.0 = 0, 0.8 at 20 x 0.02 = 0.4
+    assert row["fall_term"] == pytest.approx({"0.60,+0.00": 0.0, "0.80,+0.00": 0.4})
+    assert row["expected_difference"] == pytest.approx({"0.60,+0.00": 0.03, "0.80,+0.00": 0.41})
+    cheap = decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage, nominal=1, fall_cost=0.5)
+    d = cheap["grass/grass"]["expected_difference"]  # at 0.5 J the cost head decides: 0.8 is cheaper
+    assert d["0.80,+0.00"] < d["0.60,+0.00"]
+    unpriced = decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage)["grass/grass"]
+    assert "advantage" in unpriced and "fall_term" not in unpriced  # no price: no decomposition
+
+
 def test_the_benchmark_reads_a_dataset_and_scores_a_model_on_it(tmp_path, monkeypatch, trained_checkpoint):
     bench = load_benchmark("labels_by_class")
     monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
@@ -65,6 +83,10 @@ def test_the_benchmark_reads_a_dataset_and_scores_a_model_on_it(tmp_path, monkey
     for row in decided.values():  # every sample's decision starts with one command
         assert sum(row["chosen"].values()) == pytest.approx(1.0)
         assert all(0.0 <= p <= 1.0 for p in row["fall_prob"].values())
+        terms = zip(row["advantage"].values(), row["fall_term"].values(), row["expected_difference"].values(),
+                    strict=True)
+        assert all(a + f == pytest.approx(d) for a, f, d in terms)
+    assert result["fall_cost"] == {str(trained_checkpoint): pytest.approx(5.0)}  # the model's own price
     assert "source=train" in result["command"] and result["software"]["torch"]
     assert (tmp_path / "classes.png").stat().st_size > 0 and result["figure"] == str(tmp_path / "classes.png")
 

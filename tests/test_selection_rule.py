@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 import sys
@@ -9,6 +10,7 @@ import sys
 import pytest
 from conftest import ROOT, SMALL, compose, load_benchmark
 
+from cart.errors import ConfigError
 from cart.modules.model_io import load_model
 
 
@@ -28,6 +30,8 @@ def test_evaluation_takes_an_experiment_and_its_eval_settings():
     ("speedups=1.5", "error: speedups=1.5: whole numbers of decisions >= 1"),
     ("speedup_costs=0,-1", "error: speedup_costs=0,-1: every speed-up cost must be >= 0"),
     ("alpha_steps=none,0", "error: alpha_steps=none,0: none or numbers > 0"),
+    ("fall_costs=none,-1", "error: fall_costs=none,-1: none or numbers >= 0"),
+    ("fall_costs=cheap", "error: fall_costs=cheap: a comma-separated list of numbers"),
 ])
 def test_selection_rule_refuses_bad_input_in_one_line(tmp_path, argument, message):
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),
@@ -82,3 +86,28 @@ def test_selection_rule_drives_each_rule_on_validation_courses_and_picks_one(tmp
                 "speedup_cost_0.5/speedup_2/hold/margin_0.5"):
         rows = (out / sub / "trials.jsonl").read_text().splitlines()
         assert len(rows) == 1 and '"method": "cart"' in rows[0]
+
+
+def test_selection_rule_tables_the_fall_price_and_stores_the_chosen_one(tmp_path, monkeypatch, trained_checkpoint):
+    bench = load_benchmark("selection_rule")
+    monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
+    out = tmp_path / "trials"
+    world = ["robot=anymal", "terrain=snow_grass", *SMALL[:3], "eval.workers=1", "eval.max_decisions=3",
+             "eval.terrains=[snow_grass]", "eval.difficulties=[0.3]"]
+    ckpt = tmp_path / "model.pt"
+    shutil.copy(trained_checkpoint, ckpt)
+    own = load_model(ckpt)[0].fall_cost
+    with pytest.raises(ConfigError, match="eval.fall_cost: give fall_costs="):  # one price or a table, not both
+        bench.main([f"ckpt={ckpt}", "fall_costs=1,2", "eval.fall_cost=3", *world])
+    line = bench.main([f"ckpt={ckpt}", "result=price", "margins=0", "fall_costs=none,1000", "trials=1",
+                       f"out={out}", "store=true", *world])
+    result = json.loads((tmp_path / "price.json").read_text())
+    assert [(r["fall_cost"], r["margin"]) for r in result["table"]] == [(own, 0.0), (1000.0, 0.0)]
+    assert line["chosen"]["fall_cost"] in (own, 1000.0) and f"eval.fall_cost={line['chosen']['fall_cost']:g}" in \
+        line["override"]
+    assert load_model(ckpt)[0].fall_cost == line["chosen"]["fall_cost"]  # stored with the margin
+    # the model's own price keeps the layout of a table without prices; another gets its own directory
+    # (a trial records the rule it ran: the price where it is not the model's own)
+    for sub, priced in (("no_hold/margin_0", False), ("fall_cost_1000/no_hold/margin_0", True)):
+        rows = (out / sub / "trials.jsonl").read_text().splitlines()
+        assert len(rows) == 1 and ("fall_cost=1000" in json.loads(rows[0])["model"]) == priced
