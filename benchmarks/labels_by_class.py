@@ -36,6 +36,7 @@ from cart.eval.label_table import decision_table, label_table
 from cart.eval.offline_probe import generate_probe, load_samples, probe_config
 from cart.eval.paradox import constant_commands
 from cart.modules.model_io import load_model
+from cart.modules.selection import expected_difference
 from cart.tss import build_library
 
 SOURCES = ("probe", "train")
@@ -56,10 +57,10 @@ def surfaces_of(rows: list[dict], vocab: dict[str, list[str]]) -> list[str]:
 @torch.no_grad()
 def decisions(model, samples, margin: float) -> tuple[list[tuple[float, float]], dict[str, np.ndarray]]:
     """The first command of the model's chosen sequence per sample, and its per-candidate head
-    outputs [N, K] where it has them: ``fall_prob`` and ``advantage``."""
+    outputs [N, K] where it has them: ``fall_prob``, ``advantage`` and ``expected_difference``."""
     model.eval()
     device = next(model.parameters()).device
-    firsts, heads = [], {"fall_prob": [], "advantage": []}
+    firsts, heads = [], {"fall_prob": [], "advantage": [], "expected_difference": []}
     for batch in DataLoader(samples, batch_size=64, shuffle=False):
         batch = {k: v.to(device) for k, v in batch.items()}
         chosen, out = model.choose(model.context(batch), margin)
@@ -68,6 +69,9 @@ def decisions(model, samples, margin: float) -> tuple[list[tuple[float, float]],
             heads["fall_prob"].append(torch.sigmoid(out["fall_logit"]).cpu().numpy())
         if "advantage" in out:
             heads["advantage"].append(out["advantage"].cpu().numpy())
+            d = expected_difference(out["advantage"], torch.sigmoid(out["fall_logit"]), model.nominal_index,
+                                    model.fall_cost)  # the rule's own d_k, at the model's price
+            heads["expected_difference"].append(d.cpu().numpy())
     return firsts, {key: np.concatenate(parts) for key, parts in heads.items() if parts}
 
 
@@ -142,7 +146,7 @@ def main(argv: list[str]) -> dict:
                               f"{library.content_hash}; pass the overrides it was trained with")
         firsts, heads = decisions(model.to(device), samples, margin)
         models[str(path)] = decision_table(firsts, surfaces, heads.get("fall_prob"), constants,
-                                           heads.get("advantage"), model.nominal_index, model.fall_cost)
+                                           heads.get("advantage"), heads.get("expected_difference"))
         prices[str(path)] = model.fall_cost
     plot(figure, labels, models)
     result = {"command": shlex.join(["python", "benchmarks/labels_by_class.py", *argv]),

@@ -10,9 +10,11 @@ import sys
 
 import numpy as np
 import pytest
+import torch
 
 from cart.errors import ConfigError
 from cart.eval.label_table import decision_table, label_table
+from cart.modules.selection import expected_difference
 
 from conftest import SMALL, load_benchmark
 
@@ -54,17 +56,21 @@ def test_the_decision_splits_into_the_cost_heads_advantage_and_the_priced_fall_t
     firsts = [(0.6, 0.0), (0.6, 0.0)]
     probs = np.array([[0.01, 0.02, 0.03], [0.03, 0.02, 0.05]])
     advantage = np.array([[0.04, 0.0, 0.00], [0.02, 0.0, 0.02]])
-    table = decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage, nominal=1, fall_cost=20.0)
+    def rule(price):  # the rule's d_k at a price (cart.modules.selection), the nominal is index 1
+        d = expected_difference(torch.tensor(advantage), torch.tensor(probs), 1, price)
+        return decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage, d.numpy())
+
+    table = rule(20.0)
     row = table["grass/grass"]
     assert row["advantage"] == pytest.approx({"0.60,+0.00": 0.03, "0.80,+0.00": 0.01})
     # 20 J x (p_k - p_nominal): 0.6 at 20 x 0.0 = 0, 0.8 at 20 x 0.02 = 0.4
     assert row["fall_term"] == pytest.approx({"0.60,+0.00": 0.0, "0.80,+0.00": 0.4})
     assert row["expected_difference"] == pytest.approx({"0.60,+0.00": 0.03, "0.80,+0.00": 0.41})
-    cheap = decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage, nominal=1, fall_cost=0.5)
+    cheap = rule(0.5)
     d = cheap["grass/grass"]["expected_difference"]  # at 0.5 J the cost head decides: 0.8 is cheaper
     assert d["0.80,+0.00"] < d["0.60,+0.00"]
     unpriced = decision_table(firsts, ["grass/grass"] * 2, probs, CONSTANTS, advantage)["grass/grass"]
-    assert "advantage" in unpriced and "fall_term" not in unpriced  # no price: no decomposition
+    assert "advantage" in unpriced and "fall_term" not in unpriced  # no rule's d_k: no decomposition
 
 
 def test_the_benchmark_reads_a_dataset_and_scores_a_model_on_it(tmp_path, monkeypatch, trained_checkpoint):

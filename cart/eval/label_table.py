@@ -54,15 +54,15 @@ def label_table(costs: np.ndarray, fell: np.ndarray, surfaces: Sequence[str],
 def decision_table(first_commands: Sequence[Command], surfaces: Sequence[str],
                    fall_prob: np.ndarray | None = None,
                    constants: Mapping[Command, int] | None = None,
-                   advantage: np.ndarray | None = None, nominal: int | None = None,
-                   fall_cost: float | None = None) -> dict[str, dict]:
+                   advantage: np.ndarray | None = None,
+                   expected_difference: np.ndarray | None = None) -> dict[str, dict]:
     """Per class, the share of samples on which a model's decision starts with each command
     (``first_commands``: the first command of the chosen sequence per sample) and, with
     ``constants``, per constant the class means of the model's per-candidate outputs [N, K]:
-    ``fall_prob``; ``advantage`` (predicted J_k - J_nominal); and, with both and the ``nominal``
-    candidate's index and the rule's ``fall_cost``, ``fall_term`` = fall_cost (p_k - p_nominal) and
-    ``expected_difference`` = advantage + fall_term, the d_k the decision rule minimises. Reading
-    the two terms side by side says whether the cost head or the priced fall head decides."""
+    ``fall_prob``; ``advantage`` (predicted J_k - J_nominal); ``expected_difference`` (the d_k its
+    decision rule minimises, :func:`cart.modules.selection.expected_difference`) and, with the
+    advantage, ``fall_term`` = d_k - advantage_k, the priced fall risk. Reading the two terms side
+    by side says whether the cost head or the priced fall head decides."""
     surfaces = np.asarray(surfaces)
     names = sorted({command_name(c) for c in first_commands} | {command_name(c) for c in constants or {}})
     picks = np.array([names.index(command_name(c)) for c in first_commands])
@@ -71,10 +71,10 @@ def decision_table(first_commands: Sequence[Command], surfaces: Sequence[str],
         columns["fall_prob"] = np.asarray(fall_prob, float)
     if advantage is not None:
         columns["advantage"] = np.asarray(advantage, float)
-    if fall_prob is not None and advantage is not None and nominal is not None and fall_cost is not None:
-        p = columns["fall_prob"]
-        columns["fall_term"] = fall_cost * (p - p[:, nominal:nominal + 1])
-        columns["expected_difference"] = columns["advantage"] + columns["fall_term"]
+    if expected_difference is not None:
+        columns["expected_difference"] = np.asarray(expected_difference, float)
+        if advantage is not None:
+            columns["fall_term"] = columns["expected_difference"] - columns["advantage"]
     table = {}
     for surface in sorted(set(surfaces.tolist())):
         mine = surfaces == surface
