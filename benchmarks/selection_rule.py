@@ -14,6 +14,13 @@ the paper's rule, at once. ``speedup_costs=0,0.02,0.05`` likewise tables the spe
 (``eval.speedup_cost``: J a faster command must promise over the one applied now; 0, the default,
 none), and ``alpha_steps=none,0.2`` the alpha step limit (``eval.max_alpha_step``: the most alpha
 may change per decision; none, the default, no limit).
+``criterion=success`` (default) chooses as above; ``criterion=line line=DIR,DIR[,...]`` chooses the
+fewest falls above the line through constant commands driven on the same validation courses
+(``cart.eval.constant_line``; each DIR a ``cart.evaluate ... eval.split=validation
+eval.methods=[conservative] eval.conservative_alpha=A`` run directory), ties broken by the success
+rate, then the cost: whether a rule buys more safety for its time than a feel-blind constant command,
+where courses crossed in time reward speed alone. ``line=`` with the default criterion adds the
+column without choosing on it.
 With ``store=true`` the choice replaces the one train.py stored in the checkpoint's card (margin,
 hold rule, price, delay, speed-up cost and step limit), so every evaluation with those ``eval``
 keys unset runs it, each model its own;
@@ -23,7 +30,7 @@ stay in ``out=DIR`` (resumable).
 
     python benchmarks/selection_rule.py ckpt=PATH [experiment=NAME ...evaluation overrides] [result=STEM]
         [margins=0,0.02,0.05,0.1] [speedups=1] [speedup_costs=0] [alpha_steps=none] [fall_costs=none]
-        [trials=30] [store=false] [out=DIR]
+        [trials=30] [criterion=success|line] [line=DIR,DIR] [store=false] [out=DIR]
 """
 
 from __future__ import annotations
@@ -37,7 +44,8 @@ from omegaconf import open_dict
 
 import cart.config.store  # noqa: F401
 from cart.errors import ConfigError
-from cart.eval.margin import best_row, margin_table
+from cart.eval.constant_line import constant_rows, points
+from cart.eval.margin import CRITERIA, best_row, margin_table, validation_courses
 from cart.modules.model_io import load_model, set_selection
 
 
@@ -61,6 +69,12 @@ def main(argv: list[str]) -> dict:
     trials_text, rest = split_arg(rest, "trials", "30")
     ckpt_text, rest = split_arg(rest, "ckpt", "")
     store_text, rest = split_arg(rest, "store", "false")
+    criterion, rest = split_arg(rest, "criterion", "success")
+    line_text, rest = split_arg(rest, "line", "")
+    if criterion not in CRITERIA:
+        raise ConfigError(f"criterion={criterion}: one of {', '.join(CRITERIA)}")
+    if criterion == "line" and not line_text:
+        raise ConfigError("criterion=line: give line=DIR,DIR (constant-command evaluations on the validation courses)")
     if store_text not in ("true", "false"):
         raise ConfigError(f"store={store_text}: true or false")
     out, overrides = split_out(rest, ROOT / "outputs" / "selection_rule" / stem)
@@ -93,6 +107,8 @@ def main(argv: list[str]) -> dict:
                         ("max_alpha_step", "alpha_steps=none|S[,...]")):
         if cfg.eval.get(key) is not None:
             raise ConfigError(f"eval.{key}: selection_rule.py tables it itself; give {option}")
+    line_dirs = [Path(p) for p in line_text.split(",") if p]
+    line = constant_rows(line_dirs, validation_courses(cfg, trials)) if line_dirs else None  # refused before any work
     own = load_model(ckpt)[0]
     fixed = cfg.eval.get("fall_cost")  # one price for the whole table: the override, else the model's own
     fixed = float(own.fall_cost if fixed is None else fixed)
@@ -119,17 +135,17 @@ def main(argv: list[str]) -> dict:
                      / (f"alpha_step_{step:g}" if step is not None else "")
                      / (f"speedup_cost_{toll:g}" if toll > 0 else "") / (f"speedup_{after}" if after > 1 else "")
                      / ("hold" if hold else "no_hold"))
-            table = margin_table(run_cfg, ckpt, candidates, trials, where)
+            table = margin_table(run_cfg, ckpt, candidates, trials, where, line=line)
             rows += [{"fall_cost": price, "hold": hold, "speedup_after": after, "speedup_cost": toll,
                       "max_alpha_step": step, **row} for row in table]
-    best = best_row(rows)
+    best = best_row(rows, criterion)
     scored = hashlib.sha256(ckpt.read_bytes()).hexdigest()
     price = best["fall_cost"]
     chosen = {"hold": best["hold"], "margin": best["margin"], "fall_cost": price,
               "speedup_after": best["speedup_after"], "speedup_cost": best["speedup_cost"],
               "max_alpha_step": best["max_alpha_step"]}
     if store_text == "true":
-        set_selection(ckpt, {**chosen, "chosen_on": "validation",
+        set_selection(ckpt, {**chosen, "chosen_on": "validation", "criterion": criterion,
                              "table": rows, "trials": trials, "by": "benchmarks/selection_rule.py"})
     step = best["max_alpha_step"]
     override = (f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g} "
@@ -138,6 +154,8 @@ def main(argv: list[str]) -> dict:
     result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
               "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": trials,
+              "criterion": criterion, "line": [str(p) for p in line_dirs],
+              "line_points": points(line) if line else [],  # each constant's (mean time, falls)
               "chosen": chosen, "override": override, "table": rows}
     write_result(stem, result)
     return {k: result[k] for k in ("chosen", "override")}

@@ -32,6 +32,8 @@ def test_evaluation_takes_an_experiment_and_its_eval_settings():
     ("alpha_steps=none,0", "error: alpha_steps=none,0: none or numbers > 0"),
     ("fall_costs=none,-1", "error: fall_costs=none,-1: none or numbers >= 0"),
     ("fall_costs=cheap", "error: fall_costs=cheap: a comma-separated list of numbers"),
+    ("criterion=fast", "error: criterion=fast: one of success, line"),
+    ("criterion=line", "error: criterion=line: give line=DIR,DIR"),
 ])
 def test_selection_rule_refuses_bad_input_in_one_line(tmp_path, argument, message):
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "selection_rule.py"),

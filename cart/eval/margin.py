@@ -16,6 +16,7 @@ from pathlib import Path
 from omegaconf import DictConfig, open_dict
 
 from cart.errors import ConfigError
+from cart.eval.constant_line import Course, courses_of, line_score
 from cart.eval.paradox import feel_switching
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
@@ -24,10 +25,12 @@ from cart.modules.model_io import load_model, set_selection
 
 
 def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int, out_dir: Path,
-                 progress: bool = True) -> list[dict]:
+                 progress: bool = True, line: list[list[dict]] | None = None) -> list[dict]:
     """Per candidate margin, the model's success rate, mean cost and angular-rate variance on
     ``trials`` validation courses per scenario (under ``cfg.eval.hold``), and on paradox tiles its
-    ``switch_fraction`` (None where undefined), visits and feel share; resumable in ``out_dir``."""
+    ``switch_fraction`` (None where undefined), visits and feel share; with ``line`` (constant
+    commands' rows on those courses, :func:`cart.eval.constant_line.constant_rows`) also its falls
+    above their line (:func:`cart.eval.constant_line.line_score`); resumable in ``out_dir``."""
     if not margins or any(m < 0 for m in margins):
         raise ConfigError(f"selection.margins={list(margins)}: must be a non-empty list of margins >= 0 (J units)")
     model, _ = load_model(ckpt)
@@ -35,6 +38,7 @@ def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int,
         raise ConfigError("selection.margins: the model has no gain head (model.loss.gain_weight=0), so it "
                           "predicts no gain to compare with a margin; set selection.margins=[]")
     table = []
+    courses = validation_courses(cfg, trials)
     for margin in margins:
         rows = run_trials(margin_run(cfg, ckpt, margin, trials), out_dir / f"margin_{margin:g}", progress)
         s = method_summary(rows, n_boot=1)["cart"]
@@ -44,7 +48,15 @@ def margin_table(cfg: DictConfig, ckpt: Path, margins: list[float], trials: int,
                       # reported, not chosen on: on paradox courses, how the rule follows the feel
                       "switch_fraction": _finite(switching["switch_fraction"]),
                       "switch_visits": switching["switch_visits"], "feel_share": switching["feel_share"]})
+        if line is not None:
+            scored = line_score(rows, line, courses)
+            table[-1].update({k: v for k, v in scored.items() if k != "line"})
     return table
+
+
+def validation_courses(cfg: DictConfig, trials: int) -> list[Course]:
+    """The courses a margin table of ``trials`` trials per scenario drives."""
+    return courses_of(margin_run(cfg, Path("model.pt"), 0.0, trials), trials)
 
 
 def margin_run(cfg: DictConfig, ckpt: Path, margin: float, trials: int) -> DictConfig:
@@ -74,8 +86,17 @@ def _finite(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def best_row(table: list[dict]) -> dict:
-    """The highest success rate, ties broken by the lower mean rollout cost."""
+CRITERIA = ("success", "line")  # what a rule is chosen on: courses crossed in time, falls above the constant line
+
+
+def best_row(table: list[dict], criterion: str = "success") -> dict:
+    """``success``: the highest success rate, ties broken by the lower mean rollout cost; ``line``:
+    the fewest falls above the constant-command line (rows need ``falls_above_line``), ties broken
+    the same way."""
+    if criterion not in CRITERIA:
+        raise ConfigError(f"criterion={criterion}: one of {', '.join(CRITERIA)}")
+    if criterion == "line":
+        return min(table, key=lambda r: (r["falls_above_line"], -r["success_rate"], r["cost"]))
     return max(table, key=lambda r: (r["success_rate"], -r["cost"]))
 
 

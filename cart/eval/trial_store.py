@@ -129,6 +129,21 @@ def _cut_partial_line(path: Path) -> None:
             f.truncate(blob.rfind(b"\n") + 1)
 
 
+def read_rows(out_dir: Path) -> list[dict]:
+    """Every well-formed trial row stored in ``out_dir`` (read only, whatever config wrote it), in
+    file order; another evaluation's trials read as data (e.g. a constant-command line)."""
+    path = out_dir / TRIALS_FILE
+    rows = []
+    for line in (path.read_text().splitlines() if path.is_file() else []):
+        try:
+            entry = json.loads(line)
+        except json.JSONDecodeError:
+            continue  # a line cut short by a kill
+        if isinstance(entry, dict) and _plain_row(entry.get("row")):
+            rows.append(entry["row"])
+    return rows
+
+
 def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
     """Finished trials of this config in ``out_dir`` (model-based ones only for the same
     checkpoint bytes, so a new model reuses the baselines' trials); another config's
