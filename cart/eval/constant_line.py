@@ -74,5 +74,5 @@ def line_score(rows: list[dict], constants: list[list[dict]], courses: list[Cour
                               np.random.default_rng(0), n_boot=n_boot)
     mine = scored["methods"]["rule"]
     return {"falls_above_line": mine["value"], "falls_above_line_ci95": mine["ci95"],
-            "falls": int(sum(bool(r["fell"]) for r in rows)), "time": float(np.mean([r["time"] for r in rows])),
+            "falls": mine["falls"][0], "time": mine["time"][0],
             "beyond_line": mine["beyond_line"][0], "line": scored["line"]}

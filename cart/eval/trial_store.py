@@ -129,19 +129,23 @@ def _cut_partial_line(path: Path) -> None:
             f.truncate(blob.rfind(b"\n") + 1)
 
 
-def read_rows(out_dir: Path) -> list[dict]:
-    """Every well-formed trial row stored in ``out_dir`` (read only, whatever config wrote it), in
-    file order; another evaluation's trials read as data (e.g. a constant-command line)."""
-    path = out_dir / TRIALS_FILE
-    rows = []
+def _entries(path: Path) -> list[dict]:
+    """The well-formed ``{"model", "row"}`` entries of a trials.jsonl (damaged lines skipped: they run again)."""
+    out = []
     for line in (path.read_text().splitlines() if path.is_file() else []):
         try:
             entry = json.loads(line)
         except json.JSONDecodeError:
-            continue  # a line cut short by a kill
+            continue
         if isinstance(entry, dict) and _plain_row(entry.get("row")):
-            rows.append(entry["row"])
-    return rows
+            out.append(entry)
+    return out
+
+
+def read_rows(out_dir: Path) -> list[dict]:
+    """Every well-formed trial row stored in ``out_dir`` (read only, whatever config wrote it), in
+    file order; another evaluation's trials read as data (e.g. a constant-command line)."""
+    return [entry["row"] for entry in _entries(out_dir / TRIALS_FILE)]
 
 
 def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
@@ -156,13 +160,7 @@ def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialK
     path = out_dir / TRIALS_FILE
     if path.exists():
         _cut_partial_line(path)
-        for line in path.read_text().splitlines():
-            try:
-                entry = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # damaged: that trial runs again
-            if not isinstance(entry, dict) or not _plain_row(entry.get("row")):
-                continue
+        for entry in _entries(path):
             row = entry["row"]
             if entry.get("model") == models.get(row["method"]):
                 done[_key_of(row)] = row
