@@ -21,7 +21,7 @@ paradox surface), ``methods`` (per method, the mean over the courses' results) a
 the first, e.g. ``result=paradox_go2`` over the learned Go2 policy); ``courses`` picks the paradox
 courses (default snow_grass,grass_ice,grass_rubble; also ice_grass, ice's look over grass, and
 grass_powder, grass's look over deep powder snow for experiment=go2_powder, and powder_grass,
-powder's look over grass).
+powder's look over grass; grass_drift and drift_grass, the same over snowdrifts for experiment=go2_drift).
 ``look_table=STEM`` sets look_only's ``eval.look_commands`` from an earlier result file: each
 natural surface's (look = feel) best command in expected cost there (``oracle_best_commands``), e.g.
 a run of the oracle on validation courses.
@@ -42,7 +42,9 @@ from cart.errors import ConfigError
 DIRECTIONS = {"snow_grass": "looks dangerous, is safe", "ice_grass": "looks dangerous, is safe (ice's look)",
               "grass_ice": "looks safe, is dangerous", "grass_rubble": "looks safe, is dangerous (hidden stones)",
               "grass_powder": "looks safe, is dangerous (deep powder, over the Go2 policy)",
-              "powder_grass": "looks dangerous, is safe (deep powder's look, over the Go2 policy)"}
+              "powder_grass": "looks dangerous, is safe (deep powder's look, over the Go2 policy)",
+              "grass_drift": "looks safe, is dangerous (snowdrifts, over the Go2 policy)",
+              "drift_grass": "looks dangerous, is safe (a drift's look, over the Go2 policy)"}
 COURSES = ("snow_grass", "grass_ice", "grass_rubble")  # the default; courses=a,b,... picks others
 
 

@@ -282,6 +282,21 @@ def test_the_long_horizon_powder_experiment_trains_and_studies_one_library():
     assert build_library(compose("train", "experiment=go2_powder").tss).content_hash != long_hash
 
 
+def test_the_drift_experiment_reaches_down_to_its_one_safe_command():
+    """experiment=go2_drift: go2_powder_long's recipe on snowdrifts (powder's look and friction,
+    softer), with 0.4 in the library; its study composes the same library."""
+    train = compose("train", "experiment=go2_drift")
+    study = compose("studies/snow_grass", "experiment=go2_drift", "terrain=grass_drift")
+    assert (train.terrain.name, train.terrain.paradox_rate) == ("paradox_train_grass_drift", 0.4)
+    assert {(s.visual, s.physical) for s in train.terrain.surfaces} == {("grass", "grass"),
+                                                                       ("powder", "drift")}
+    drift, powder = train.surfaces.physical.drift, train.surfaces.physical.powder
+    assert drift.solref[0] > powder.solref[0] and drift.friction == powder.friction  # softer, as slippery
+    assert list(train.tss.alphas) == [0.4, 0.6, 0.8, 1.0] and train.tss.seq_len == 4
+    assert list(train.eval.terrains) == ["grass_drift"] and train.eval.max_decisions == 200
+    assert build_library(study.tss).content_hash == build_library(train.tss).content_hash
+
+
 def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
     result = subprocess.run([sys.executable, "-m", "cart.experiments", "dq_vibration", "study.speeds=[0.4]",
                              "study.offsets=[0.0]", "study.seeds=1", "study.duration=0.5", "study.workers=1"],

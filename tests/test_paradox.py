@@ -33,7 +33,7 @@ def _surfaces(course) -> list[tuple[str, str]]:
 
 
 @pytest.mark.parametrize("terrain", ["snow_grass", "ice_grass", "grass_ice", "grass_powder",
-                                     "powder_grass"])
+                                     "powder_grass", "grass_drift", "drift_grass"])
 def test_paradox_courses_vary_with_the_seed_and_hold_every_surface_equally(terrain):
     a, b = _course(f"terrain={terrain}", seed=0), _course(f"terrain={terrain}", seed=1)
     for course in (a, b):
@@ -61,7 +61,8 @@ def test_paradox_rate_disguises_tiles_and_enters_the_dataset_hash():
     assert spec("terrain=stairs")["terrain"]["stairs_tile"] == 2  # the new stairs tile: new hashes
 
 
-@pytest.mark.parametrize(("terrain", "feel"), [("grass_ice", "ice"), ("grass_powder", "powder")])
+@pytest.mark.parametrize(("terrain", "feel"), [("grass_ice", "ice"), ("grass_powder", "powder"),
+                                              ("grass_drift", "drift")])
 def test_grass_looking_ice_or_powder_renders_grass_and_has_its_feels_contact(sim_factory, terrain, feel):
     sim = sim_factory(f"terrain={terrain}")
     m, course, cfg = sim.model, sim.world.course, sim.cfg.surfaces

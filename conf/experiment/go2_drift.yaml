@@ -1,0 +1,18 @@
+# @package _global_
+# experiment=go2_powder_long on snowdrifts: the same recipe (grass and a snow feel with 40 % paradox
+# tiles, 4-decision labels, the learned Go2 policy) on a snow where the faster commands fall within
+# one label (README, "Snowdrifts: a paradox that changes the best command within one label"), with
+# a library reaching down to 0.4, the one constant that crosses a drift. Every run that loads its
+# model composes the same experiment (the library hash is checked). The vision-only comparison
+# model: the same command with ablation=no_proprio.
+defaults:
+  - go2_powder_long
+  - override /terrain: paradox_train_grass_drift
+
+tss:
+  alphas: [0.4, 0.6, 0.8, 1.0]
+eval:
+  terrains: [grass_drift]
+  # 80 s a course: at 0.4 on the drifts (about 8 m of 16) the feel's best command needs about 52 s
+  max_decisions: 200
+tags: [go2, onnx_policy, paradox, drift, long_horizon]
