@@ -14,6 +14,7 @@ from conftest import ROOT, SMALL, compose, last_json, load_benchmark
 from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.experiments.common import pearson
+from cart.experiments.snow_grass import natural_classes
 from cart.experiments.sweep_summary import collect
 from cart.tss import build_library
 
@@ -283,15 +284,17 @@ def test_the_long_horizon_powder_experiment_trains_and_studies_one_library():
 
 
 def test_the_drift_experiment_reaches_down_to_its_one_safe_command():
-    """experiment=go2_drift: go2_powder_long's recipe on snowdrifts (powder's look and friction,
-    softer), with 0.4 in the library; its study composes the same library."""
+    """experiment=go2_drift: go2_powder_long's recipe on snowdrifts (powder's friction, softer, a
+    look of their own), with 0.4 in the library; its study composes the same library."""
     train = compose("train", "experiment=go2_drift")
     study = compose("studies/snow_grass", "experiment=go2_drift", "terrain=grass_drift")
     assert (train.terrain.name, train.terrain.paradox_rate) == ("paradox_train_grass_drift", 0.4)
     assert {(s.visual, s.physical) for s in train.terrain.surfaces} == {("grass", "grass"),
-                                                                       ("powder", "drift")}
+                                                                       ("drift", "drift")}
     drift, powder = train.surfaces.physical.drift, train.surfaces.physical.powder
     assert drift.solref[0] > powder.solref[0] and drift.friction == powder.friction  # softer, as slippery
+    assert train.surfaces.visual.drift.rgb != train.surfaces.visual.powder.rgb
+    assert natural_classes(study) == ("grass", "drift")  # the study's two true surfaces
     assert list(train.tss.alphas) == [0.4, 0.6, 0.8, 1.0] and train.tss.seq_len == 4
     assert list(train.eval.terrains) == ["grass_drift"] and train.eval.max_decisions == 200
     assert build_library(study.tss).content_hash == build_library(train.tss).content_hash

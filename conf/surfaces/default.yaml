@@ -14,6 +14,8 @@ visual:
   ice: {rgb: [0.72, 0.84, 0.92], speck_rgb: [0.86, 0.93, 0.98], speck_density: 0.2, reflectance: 0.3}
   rubble: {rgb: [0.47, 0.42, 0.36], speck_rgb: [0.25, 0.22, 0.19], speck_density: 0.6}
   powder: {rgb: [0.97, 0.97, 1.00], speck_rgb: [0.88, 0.90, 0.97], speck_density: 0.1}
+  # wind-packed snow: powder's white with the bluish shadows of its ripples
+  drift: {rgb: [0.94, 0.95, 0.99], speck_rgb: [0.78, 0.84, 0.95], speck_density: 0.3}
 physical:
   # friction: sliding coefficient. solref [timeconst, dampratio]: a larger timeconst is a
   # softer, deeper-sinking contact. Above ~0.012 s a 50 kg robot's sphere feet sink far
@@ -39,5 +41,6 @@ physical:
   # learned Go2 policy the nominal command falls within about 2 s of walking onto it, 0.8 within
   # about 3 s, 0.6 after 5-20 s and 0.4 not in 30 s (README, "Snowdrifts: a paradox that changes
   # the best command within one label"), so the danger shows inside one 1.6 s label, where
-  # powder's hardly did. For the Go2 only, as powder. Its look is powder's (visual: powder).
+  # powder's hardly did. For the Go2 only, as powder. Its own look (visual: drift) keeps the natural
+  # pair drift/drift, as every class has one.
   drift: {friction: 0.4, solref: [0.022, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}

@@ -12,4 +12,4 @@ tile_length_range: [1.5, 2.5]
 paradox_rate: 0.4
 surfaces:
   - {visual: grass, physical: grass}
-  - {visual: powder, physical: drift}
+  - {visual: drift, physical: drift}
