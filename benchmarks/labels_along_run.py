@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
+import shlex
 from collections import Counter
 from dataclasses import replace
 
@@ -119,7 +120,7 @@ def main(argv: list[str]) -> dict:
     row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions))
     rows = with_surfaces(policy.rows, row)
-    result = write_result(stem, {"command": " ".join(["python", "benchmarks/labels_along_run.py", *argv]),
+    result = write_result(stem, {"command": shlex.join(["python", "benchmarks/labels_along_run.py", *argv]),
                                  "terrain": str(cfg.terrain.name), "seed": seed,
                                  "selection_rule": selection_rule(cfg.eval).as_dict(), "success": bool(row["success"]),
                                  "distance": float(row["distance"]), "label_seq_len": labels.seq_len,

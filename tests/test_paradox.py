@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import shlex
 import subprocess
 import sys
 from collections import Counter
@@ -383,3 +384,12 @@ def test_each_paradox_study_gets_a_run_directory_of_its_own(tmp_path):
     assert "terrain=grass_powder" in first and first[-1] == f"study.results_json={tmp_path / 'a.json'}"
     mine = bench.study_command("p", "powder_grass", ["hydra.run.dir=/x"], tmp_path / "c.json")
     assert [a for a in mine if a.startswith("hydra.run.dir=")] == ["hydra.run.dir=/x"]  # the user's wins
+
+
+def test_paradox_benchmark_writes_a_command_a_shell_runs_as_given():
+    """A look table's braces and commas must reach Hydra as one word, not be expanded by the shell."""
+    bench = load_benchmark("paradox")
+    argv = ["courses=grass_drift", "eval.look_commands={grass:[1.0,0.0],drift:[0.4,0.0]}", "study.methods=[cart]"]
+    line = bench.shell_command(argv)
+    assert shlex.split(line) == ["python", "benchmarks/paradox.py", *argv]
+    assert "'eval.look_commands={grass:[1.0,0.0],drift:[0.4,0.0]}'" in line
