@@ -13,6 +13,7 @@ tss:
   alphas: [0.4, 0.6, 0.8, 1.0]
 eval:
   terrains: [grass_drift]
-  # 80 s a course: at 0.4 on the drifts (about 8 m of 16) the feel's best command needs about 52 s
+  # 80 s a course, sized for 1.0 on grass and 0.4 on the drifts (about 52 s); too short for 0.4
+  # throughout, which is what both seed-0 models drive (README)
   max_decisions: 200
 tags: [go2, onnx_policy, paradox, drift, long_horizon]
