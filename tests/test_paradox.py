@@ -64,7 +64,7 @@ def test_paradox_rate_disguises_tiles_and_enters_the_dataset_hash():
 
 @pytest.mark.parametrize(("terrain", "feel"), [("grass_ice", "ice"), ("grass_powder", "powder"),
                                               ("grass_drift", "drift")])
-def test_grass_looking_ice_or_powder_renders_grass_and_has_its_feels_contact(sim_factory, terrain, feel):
+def test_grass_looking_ice_powder_or_drift_renders_grass_and_has_its_feels_contact(sim_factory, terrain, feel):
     sim = sim_factory(f"terrain={terrain}")
     m, course, cfg = sim.model, sim.world.course, sim.cfg.surfaces
     for i, tile in enumerate(course.tiles):

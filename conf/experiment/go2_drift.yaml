@@ -2,7 +2,7 @@
 # experiment=go2_powder_long on snowdrifts: the same recipe (grass and a snow feel with 40 % paradox
 # tiles, 4-decision labels, the learned Go2 policy) on a snow where the faster commands fall within
 # one label (README, "Snowdrifts: a paradox that changes the best command within one label"), with
-# a library reaching down to 0.4, the one constant that crosses a drift. Every run that loads its
+# a library reaching down to 0.4, the one constant that does not fall on a drift. Every run that loads its
 # model composes the same experiment (the library hash is checked). The vision-only comparison
 # model: the same command with ablation=no_proprio.
 defaults:

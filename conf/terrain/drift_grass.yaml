@@ -1,6 +1,6 @@
 # "Looks dangerous, is safe" on snowdrifts (experiment=go2_drift): true grass, true drifts and tiles
-# that look like a drift but are firm grass underfoot, where a selector that trusts
-# the look crawls at the drift's slow command for nothing. Seeded as grass_drift.
+# that look like a drift but are firm grass underfoot, where a selector that trusts the look
+# crawls at the drift's slow command for nothing. Seeded as grass_drift.
 defaults:
   - schema
   - _self_
