@@ -31,6 +31,18 @@ def test_step_profiles_hold_then_switch():
     np.testing.assert_array_equal(seq[2], seq[3])
 
 
+def test_brake_profiles_start_at_every_faster_command_and_fall_back_to_the_slowest():
+    cfg = TssConfig(alphas=[0.8, 0.4, 1.0], dhs=[0.0, 0.04], seq_len=4, patterns=["constant", "brake"], step_at=1)
+    lib = build_library(cfg)
+    brakes = lib.sequences[[p == "brake" for p in lib.patterns]]
+    assert len(brakes) == 4  # alphas 0.8 and 1.0 at each of the two heights
+    np.testing.assert_allclose(brakes[:, 1:, 0], 0.4)
+    np.testing.assert_array_equal(brakes[:, :, 1], brakes[:, :1, 1].repeat(4, axis=1))  # dh kept
+    np.testing.assert_allclose(sorted(set(brakes[:, 0, 0].tolist())), [0.8, 1.0])
+    assert lib.content_hash != build_library(TssConfig(alphas=[0.8, 0.4, 1.0], dhs=[0.0, 0.04], seq_len=4,
+                                                       patterns=["constant"])).content_hash
+
+
 @pytest.mark.parametrize(("kwargs", "key"), [
     ({"seq_len": 0}, "tss.seq_len"),
     ({"alphas": []}, "tss.alphas"),

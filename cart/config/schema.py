@@ -268,7 +268,7 @@ class TssConfig:
     dhs: list[float] = field(default_factory=lambda: [-0.04, 0.0, 0.04])
     seq_len: int = 2  # decisions per sequence
     patterns: list[str] = field(default_factory=lambda: ["constant", "ramp"])
-    step_at: int = 1  # step profiles hold their first command this many decisions
+    step_at: int = 1  # step and brake profiles hold their first command this many decisions
     decision_dt: float = 0.4  # seconds between TSS decisions (the paper's 400 ms)
 
 

@@ -4,8 +4,12 @@ A sequence xi is ``seq_len`` consecutive decisions (0.4 s each) of (velocity sca
 body-height offset dh). The library holds every constant command of the alpha x dh grid
 and, for each grid point, profiles that move to a neighbouring grid point: ``ramp``
 (linear over the sequence) and ``step`` (hold the first command for ``step_at`` decisions,
-the overlap with the plan it replaces, then switch). Order is deterministic and duplicates
-(profiles that coincide, e.g. every profile when seq_len is 1) are dropped.
+the overlap with the plan it replaces, then switch); and ``brake``: hold any faster grid
+command for ``step_at`` decisions, then the slowest alpha at the same dh. A brake plan is a
+fast start with its own way out: only its first command is applied before TSS re-plans, so
+its label prices going fast now without also pricing holding that speed for the whole
+horizon. Order is deterministic and duplicates (profiles that coincide, e.g. every profile
+when seq_len is 1) are dropped.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ import numpy as np
 from cart.config.schema import TssConfig
 from cart.errors import ConfigError
 
-PATTERNS = ("constant", "ramp", "step")
+PATTERNS = ("constant", "ramp", "step", "brake")
 
 
 @dataclass(frozen=True)
@@ -106,4 +110,10 @@ def build_library(cfg: TssConfig) -> SequenceLibrary:
                 else:
                     seq = np.where((np.arange(n) < cfg.step_at)[:, None], start, end)
                 add(seq, pattern)
+    if "brake" in cfg.patterns:
+        slowest = min(range(len(alphas)), key=lambda i: alphas[i])
+        held = (np.arange(n) < cfg.step_at)[:, None]
+        for i, j in grid:
+            if i != slowest:
+                add(np.where(held, [alphas[i], dhs[j]], [alphas[slowest], dhs[j]]), "brake")
     return SequenceLibrary(np.asarray(seqs, dtype=np.float32), tuple(names), float(cfg.decision_dt))
