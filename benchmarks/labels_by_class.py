@@ -1,9 +1,11 @@
 # ruff: noqa: I001  (cart must be imported before mujoco)
 """Do the labels make the feel matter? Per "visual/physical" surface class of labelled samples:
 each constant command's mean cost (95 % interval), fall rate within the horizon and share of
-samples on which it is the cheapest; and, for each model given, the command its decision starts
-with there (offline, margin ``margin``, no hold) and its predicted fall probability per command.
-A model that ranks like the labels' *typical* best ignores a feel whose *expected* best differs.
+samples on which it is the cheapest; the same per first command, each sample's cheapest plan
+starting with it standing for it (``labels_by_first_command``); and, for each model given, the
+command its decision starts with there (offline, margin ``margin``, no hold) and its predicted
+fall probability per command. A model that ranks like the labels' *typical* best ignores a feel
+whose *expected* best differs.
 
     python benchmarks/labels_by_class.py [experiment=go2_powder ...training overrides] [ckpt=A.pt,B.pt]
         [source=probe|train] [samples=256] [difficulty=0.3] [margin=0] [out=DIR] [result=STEM] [figure=PNG]
@@ -32,7 +34,7 @@ from torch.utils.data import DataLoader
 
 from cart.data.generation import generate
 from cart.errors import ConfigError
-from cart.eval.label_table import decision_table, label_table
+from cart.eval.label_table import decision_table, first_command_table, first_commands, label_table
 from cart.eval.offline_probe import generate_probe, load_samples, probe_config
 from cart.eval.paradox import constant_commands
 from cart.modules.model_io import load_model
@@ -137,6 +139,9 @@ def main(argv: list[str]) -> dict:
     surfaces = surfaces_of(rows, samples.vocab)
     labels = label_table(np.stack([s["costs"].numpy() for s in rows]), np.stack([s["fell"].numpy() for s in rows]),
                          surfaces, constants)
+    by_first = first_command_table(np.stack([s["costs"].numpy() for s in rows]),
+                                   np.stack([s["fell"].numpy() for s in rows]), surfaces,
+                                   first_commands(library.sequences))
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
     models, prices = {}, {}  # per model: its decisions per class; the J of a fall its rule uses
     for path in paths:
@@ -152,11 +157,14 @@ def main(argv: list[str]) -> dict:
     result = {"command": shlex.join(["python", "benchmarks/labels_by_class.py", *argv]),
               "source": source, "dataset": str(directory), "samples": len(samples),
               "difficulty": difficulty if source == "probe" else list(cfg.data.difficulty_range),
-              "margin": margin, "in_sample": source == "train", "labels": labels, "models": models, "fall_cost": prices,
+              "margin": margin, "in_sample": source == "train", "labels": labels,
+              "labels_by_first_command": by_first, "models": models, "fall_cost": prices,
               "figure": str(figure.relative_to(ROOT)) if figure.is_relative_to(ROOT) else str(figure)}
     write_result(stem, result)
     return {"samples": len(samples), "classes": {s: {"samples": v["samples"], "expected_best": v["expected_best"],
-                                                     "typical_best": v["typical_best"]} for s, v in labels.items()}}
+                                                     "typical_best": v["typical_best"],
+                                                     "expected_best_first": by_first[s]["expected_best"]}
+                                                 for s, v in labels.items()}}
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ import pytest
 import torch
 
 from cart.errors import ConfigError
-from cart.eval.label_table import decision_table, label_table
+from cart.eval.label_table import decision_table, first_command_table, first_commands, label_table
 from cart.modules.selection import expected_difference
 
 from conftest import SMALL, load_benchmark
@@ -39,6 +39,21 @@ def test_the_expected_best_weighs_a_fall_the_typical_best_counts_wins():
     assert lo < 1.5 < hi and powder["commands"]["0.60,+0.00"]["ci95"] == pytest.approx([0.30, 0.30])
     assert grass["typical_best"] == grass["expected_best"] == "0.80,+0.00"
     assert "9.0" not in json.dumps(table)  # the ramp (index 1) is not a held command
+
+
+def test_a_first_command_is_worth_its_cheapest_plan_per_sample():
+    # candidates: hold 0.4, hold 0.8, 0.8 then 0.4 (a brake plan); holding 0.8 falls on sample 0
+    sequences = np.array([[[0.4, 0.0]] * 4, [[0.8, 0.0]] * 4, [[0.8, 0.0]] + [[0.4, 0.0]] * 3])
+    starts = first_commands(sequences)
+    assert starts == {(0.4, 0.0): [0], (0.8, 0.0): [1, 2]}
+    costs = np.array([[0.30, 5.20, 0.26], [0.30, 0.20, 0.27]])
+    fell = np.array([[False, True, False], [False, False, False]])
+    table = first_command_table(costs, fell, ["grass/grass"] * 2, starts)["grass/grass"]
+    fast = table["commands"]["0.80,+0.00"]
+    assert fast["mean_cost"] == pytest.approx((0.26 + 0.20) / 2) and fast["fell"] == 0.0
+    assert table["expected_best"] == table["typical_best"] == "0.80,+0.00"
+    held = label_table(costs, fell, ["grass/grass"] * 2, {(0.4, 0.0): 0, (0.8, 0.0): 1})["grass/grass"]
+    assert held["expected_best"] == "0.40,+0.00"  # held for the whole horizon, 0.8 falls once
 
 
 def test_decisions_are_shares_per_class_with_mean_fall_probabilities():
@@ -84,6 +99,7 @@ def test_the_benchmark_reads_a_dataset_and_scores_a_model_on_it(tmp_path, monkey
     result = json.loads((tmp_path / "classes.json").read_text())
     assert line["samples"] == result["samples"] == 12 and result["in_sample"]
     assert sum(v["samples"] for v in result["labels"].values()) == 12
+    assert set(result["labels_by_first_command"]) == set(result["labels"])
     decided = result["models"][str(trained_checkpoint)]
     assert set(decided) == set(result["labels"])
     for row in decided.values():  # every sample's decision starts with one command

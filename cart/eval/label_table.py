@@ -5,6 +5,11 @@ interval), how often it falls within the horizon, and how often it is the cheape
 (``best_share``). The expected best (lowest mean, which weighs a fall by its penalty) and the
 typical best (most often cheapest, which a ranking loss learns) can differ: that is the first
 thing to read when a learned selector ignores a feel on which the oracle acts.
+
+Per first command instead (:func:`first_command_table`): each sample's cheapest candidate that
+starts with it. TSS applies only a plan's first command before it re-plans, so this is what
+the labels say a command is worth now when the best continuation the library holds follows it
+(a brake plan, say), where the constant's row also prices holding it the whole horizon.
 """
 
 from __future__ import annotations
@@ -49,6 +54,31 @@ def label_table(costs: np.ndarray, fell: np.ndarray, surfaces: Sequence[str],
             "typical_best": names[int(np.bincount(best, minlength=len(names)).argmax())],
         }
     return table
+
+
+def first_commands(sequences: np.ndarray) -> dict[Command, list[int]]:
+    """(alpha, dh) -> library indices of every candidate whose first decision commands it."""
+    out: dict[Command, list[int]] = {}
+    for k, s in enumerate(np.asarray(sequences)):
+        out.setdefault((round(float(s[0, 0]), 2), round(float(s[0, 1]), 2)), []).append(k)
+    return dict(sorted(out.items()))
+
+
+def first_command_table(costs: np.ndarray, fell: np.ndarray, surfaces: Sequence[str],
+                        starts: Mapping[Command, Sequence[int]]) -> dict[str, dict]:
+    """:func:`label_table` with each first command of ``starts`` ({command: candidate indices},
+    :func:`first_commands`) standing for, per sample, the cheapest candidate starting with it;
+    its ``fell`` is whether that candidate fell."""
+    costs, fell = np.asarray(costs, float), np.asarray(fell, bool)
+    best_costs, best_fell = [], []
+    for indices in starts.values():
+        columns = np.asarray(indices)
+        pick = columns[costs[:, columns].argmin(axis=1)]
+        rows = np.arange(len(costs))
+        best_costs.append(costs[rows, pick])
+        best_fell.append(fell[rows, pick])
+    return label_table(np.stack(best_costs, axis=1), np.stack(best_fell, axis=1), surfaces,
+                       {c: i for i, c in enumerate(starts)})
 
 
 def decision_table(first_commands: Sequence[Command], surfaces: Sequence[str],
