@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from conftest import ROOT, SMALL, compose, last_json, load_benchmark
 
+from cart.data.generation import dataset_spec, spec_hash
 from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.experiments.common import pearson
@@ -298,6 +299,22 @@ def test_the_drift_experiment_reaches_down_to_its_one_safe_command():
     assert list(train.tss.alphas) == [0.4, 0.6, 0.8, 1.0] and train.tss.seq_len == 4
     assert list(train.eval.terrains) == ["grass_drift"] and train.eval.max_decisions == 200
     assert build_library(study.tss).content_hash == build_library(train.tss).content_hash
+
+
+def test_the_drift_variants_add_brake_plans_then_longer_episodes_then_a_greedier_behaviour():
+    """go2_drift_brake, go2_drift_long_episodes, go2_drift_best_behaviour: each go2_drift plus one
+    change to the library or the data, each a dataset of its own; their studies load their models."""
+    base = compose("train", "experiment=go2_drift")
+    brake, episodes, greedy = (compose("train", f"experiment=go2_drift_{name}")
+                               for name in ("brake", "long_episodes", "best_behaviour"))
+    patterns = [build_library(c.tss).patterns for c in (base, brake, episodes, greedy)]
+    assert "brake" not in patterns[0] and all(p.count("brake") == 3 for p in patterns[1:])  # from 0.6, 0.8, 1.0
+    assert (brake.data.max_decisions, episodes.data.max_decisions) == (base.data.max_decisions, 64)
+    assert episodes.data.shard_size == 2 * episodes.data.max_decisions  # a shard holds two whole episodes
+    assert (episodes.data.p_best, greedy.data.p_best) == (base.data.p_best, 0.9)
+    assert len({spec_hash(dataset_spec(c, build_library(c.tss))) for c in (base, brake, episodes, greedy)}) == 4
+    study = compose("studies/snow_grass", "experiment=go2_drift_best_behaviour", "terrain=drift_grass")
+    assert build_library(study.tss).content_hash == build_library(greedy.tss).content_hash
 
 
 def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
