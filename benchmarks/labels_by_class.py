@@ -137,11 +137,9 @@ def main(argv: list[str]) -> dict:
     constants = constant_commands(library.sequences)
     rows = [samples[i] for i in range(len(samples))]  # decoded once, read for classes and labels
     surfaces = surfaces_of(rows, samples.vocab)
-    labels = label_table(np.stack([s["costs"].numpy() for s in rows]), np.stack([s["fell"].numpy() for s in rows]),
-                         surfaces, constants)
-    by_first = first_command_table(np.stack([s["costs"].numpy() for s in rows]),
-                                   np.stack([s["fell"].numpy() for s in rows]), surfaces,
-                                   first_commands(library.sequences))
+    costs, fell = np.stack([s["costs"].numpy() for s in rows]), np.stack([s["fell"].numpy() for s in rows])
+    labels = label_table(costs, fell, surfaces, constants)
+    by_first = first_command_table(costs, fell, surfaces, first_commands(library.sequences))
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
     models, prices = {}, {}  # per model: its decisions per class; the J of a fall its rule uses
     for path in paths:
