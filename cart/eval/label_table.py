@@ -70,11 +70,11 @@ def first_command_table(costs: np.ndarray, fell: np.ndarray, surfaces: Sequence[
     :func:`first_commands`) standing for, per sample, the cheapest candidate starting with it;
     its ``fell`` is whether that candidate fell."""
     costs, fell = np.asarray(costs, float), np.asarray(fell, bool)
+    rows = np.arange(len(costs))
     best_costs, best_fell = [], []
     for indices in starts.values():
         columns = np.asarray(indices)
         pick = columns[costs[:, columns].argmin(axis=1)]
-        rows = np.arange(len(costs))
         best_costs.append(costs[rows, pick])
         best_fell.append(fell[rows, pick])
     return label_table(np.stack(best_costs, axis=1), np.stack(best_fell, axis=1), surfaces,
