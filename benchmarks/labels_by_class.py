@@ -39,7 +39,7 @@ from cart.eval.offline_probe import generate_probe, load_samples, probe_config
 from cart.eval.paradox import constant_commands
 from cart.modules.model_io import load_model
 from cart.modules.selection import expected_difference
-from cart.tss import build_library
+from cart.tss import build_library, command_key
 
 SOURCES = ("probe", "train")
 
@@ -66,7 +66,7 @@ def decisions(model, samples, margin: float) -> tuple[list[tuple[float, float]],
     for batch in DataLoader(samples, batch_size=64, shuffle=False):
         batch = {k: v.to(device) for k, v in batch.items()}
         chosen, out = model.choose(model.context(batch), margin)
-        firsts += [tuple(round(float(x), 2) for x in model.sequences[k, 0]) for k in chosen.tolist()]
+        firsts += [command_key(*model.sequences[k, 0].tolist()) for k in chosen.tolist()]
         if "fall_logit" in out:
             heads["fall_prob"].append(torch.sigmoid(out["fall_logit"]).cpu().numpy())
         if "advantage" in out:

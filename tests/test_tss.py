@@ -5,7 +5,7 @@ import pytest
 
 from cart.config.schema import TssConfig
 from cart.errors import ConfigError
-from cart.tss import build_library
+from cart.tss import build_library, command_key
 
 
 def test_default_library_shape_order_and_hash_are_stable():
@@ -41,6 +41,13 @@ def test_brake_profiles_start_at_every_faster_command_and_fall_back_to_the_slowe
     np.testing.assert_allclose(sorted(set(brakes[:, 0, 0].tolist())), [0.8, 1.0])
     assert lib.content_hash != build_library(TssConfig(alphas=[0.8, 0.4, 1.0], dhs=[0.0, 0.04], seq_len=4,
                                                        patterns=["constant"])).content_hash
+
+
+def test_a_float32_library_command_keys_like_the_grid_it_came_from():
+    lib = build_library(TssConfig(alphas=[0.4, 0.6, 0.8, 1.0], dhs=[-0.04, 0.0, 0.04]))
+    keys = {command_key(*s[0].tolist()) for s in lib.sequences.astype(np.float32)}
+    assert keys == {(a, d) for a in (0.4, 0.6, 0.8, 1.0) for d in (-0.04, 0.0, 0.04)}
+    assert command_key(0.6, 0.0) != command_key(0.61, 0.0)
 
 
 @pytest.mark.parametrize(("kwargs", "key"), [

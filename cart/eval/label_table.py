@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-Command = tuple[float, float]
+from cart.tss.library import Command, command_key
 
 
 def command_name(command: Command) -> str:
@@ -60,7 +60,7 @@ def first_commands(sequences: np.ndarray) -> dict[Command, list[int]]:
     """(alpha, dh) -> library indices of every candidate whose first decision commands it."""
     out: dict[Command, list[int]] = {}
     for k, s in enumerate(np.asarray(sequences)):
-        out.setdefault((round(float(s[0, 0]), 2), round(float(s[0, 1]), 2)), []).append(k)
+        out.setdefault(command_key(s[0, 0], s[0, 1]), []).append(k)
     return dict(sorted(out.items()))
 
 

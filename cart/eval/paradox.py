@@ -15,8 +15,7 @@ from math import comb
 import numpy as np
 
 from cart.eval.paired import clustered_bootstrap, mean_ratio
-
-Command = tuple[float, float]
+from cart.tss.library import Command, command_key
 
 
 def is_paradox(surface: str) -> bool:
@@ -26,7 +25,7 @@ def is_paradox(surface: str) -> bool:
 
 def decisions(row: dict) -> list[tuple[str, Command]]:
     """(surface, (alpha, dh)) per decision, commands rounded to the library's 0.01 grid."""
-    return [(s, (round(float(a), 2), round(float(d), 2)))
+    return [(s, command_key(a, d))
             for s, a, d in zip(row["surface_profile"], row["alpha_profile"], row["dh_profile"], strict=False)]
 
 
@@ -275,7 +274,7 @@ def fall_discordance(a: list[bool], b: list[bool]) -> dict:
 
 def constant_commands(sequences: np.ndarray) -> dict[Command, int]:
     """(alpha, dh) -> library index of the candidate that holds it over the whole horizon."""
-    return {(round(float(s[0, 0]), 2), round(float(s[0, 1]), 2)): k
+    return {command_key(s[0, 0], s[0, 1]): k
             for k, s in enumerate(np.asarray(sequences)) if np.allclose(s, s[0])}
 
 

@@ -25,6 +25,14 @@ from cart.errors import ConfigError
 
 PATTERNS = ("constant", "ramp", "step", "brake")
 
+Command = tuple[float, float]  # (alpha, dh)
+
+
+def command_key(alpha: float, dh: float) -> Command:
+    """One command as a dictionary key: rounded to 0.01, finer than any grid step, so that a
+    command read back from a trial row or a float32 library compares equal to the grid's."""
+    return round(float(alpha), 2), round(float(dh), 2)
+
 
 @dataclass(frozen=True)
 class SequenceLibrary:
