@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
-import shlex
 
 from evaluation_bench import RESULTS, check_stem, evaluation_config, run, split_arg, split_out, write_result
+from command_line import rerun_command
 
 from cart.errors import ConfigError
 from cart.eval.headline import headline_with_terrains
@@ -33,7 +33,7 @@ def main(argv: list[str]) -> dict:
     if not cfg.ckpt:
         raise ConfigError("ckpt: the closed_loop model is required (python train.py experiment=closed_loop)")
     rows, _ = evaluate_rows(cfg, out)
-    result = {"command": shlex.join(["python", "benchmarks/closed_loop.py", *argv]), "run_dir": str(out),
+    result = {"command": rerun_command(__file__, argv), "run_dir": str(out),
               "trials_per_terrain": int(cfg.eval.trials), "difficulty": list(cfg.eval.difficulties),
               **headline_with_terrains(rows, n_boot=int(cfg.eval.bootstrap))}
     return write_result(stem, result)

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
-import shlex
 
 from evaluation_bench import RESULTS, ROOT, evaluation_config, run, split_out, write_result
+from command_line import rerun_command
 
 from cart.errors import ConfigError
 from cart.eval.headline import headline
@@ -90,7 +90,7 @@ def main(argv: list[str]) -> dict:
                                             "rate_var_improvement", "distance_gain_m", "distance_gain_ci95", "cost",
                                             "angular_rate_var", "command_activity") if k in h},
                        "offline": {k: card.metrics[k] for k in OFFLINE if k in card.metrics}}
-    result = {"command": shlex.join(["python", "benchmarks/closed_loop_ablation.py", *argv]),
+    result = {"command": rerun_command(__file__, argv),
               "courses": "validation", "variants": table}
     return write_result(stem, result)
 

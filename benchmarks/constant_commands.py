@@ -26,7 +26,6 @@ from __future__ import annotations
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 import argparse
-import shlex
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
@@ -36,6 +35,7 @@ from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from evaluation_bench import check_stem, write_result
+from command_line import rerun_command
 
 import cart.config.store  # noqa: F401
 from cart.config.paths import CONF_DIR
@@ -113,7 +113,7 @@ def main() -> None:
         row["commands"] = table
         row["best"] = min(table, key=lambda k: (-table[k]["crossed"], table[k]["slip_per_s"]))
     robot = next((a.split("=", 1)[1] for a in args.set if a.startswith("robot=")), "anymal")
-    out = {"command": shlex.join(["python", "benchmarks/constant_commands.py", *sys.argv[1:]]), "robot": robot,
+    out = {"command": rerun_command(__file__, sys.argv[1:]), "robot": robot,
            "difficulty": 0.3, "speed": args.speed, "duration_s": args.duration, "seed_offset": SEED_OFFSET,
            "overrides": list(args.set), "scenarios": list(rows.values())}
     write_result(args.out, out)

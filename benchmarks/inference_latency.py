@@ -18,13 +18,13 @@ import argparse
 import json
 import os
 import platform
-import shlex
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import torch
+from command_line import rerun_command
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -118,7 +118,7 @@ def main(argv: list[str]) -> dict:
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
     all_threads = torch.get_num_threads()
     gen = torch.Generator().manual_seed(0)
-    result: dict = {"command": shlex.join(["python", "benchmarks/inference_latency.py", *argv]),
+    result: dict = {"command": rerun_command(__file__, argv),
                     "device": str(device), "cpu": platform.processor() or platform.machine(),
                     "cores": os.cpu_count(), "torch": torch.__version__, "threads_all": all_threads,
                     "latency": {}}

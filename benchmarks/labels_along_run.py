@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
-import shlex
 from collections import Counter
 from dataclasses import replace
 
@@ -30,6 +29,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
+from command_line import rerun_command
 
 from cart.data.cost import TERMS
 from cart.errors import ConfigError
@@ -120,7 +120,7 @@ def main(argv: list[str]) -> dict:
     row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
                     warmup=int(cfg.data.warmup_decisions))
     rows = with_surfaces(policy.rows, row)
-    result = write_result(stem, {"command": shlex.join(["python", "benchmarks/labels_along_run.py", *argv]),
+    result = write_result(stem, {"command": rerun_command(__file__, argv),
                                  "terrain": str(cfg.terrain.name), "seed": seed,
                                  "selection_rule": selection_rule(cfg.eval).as_dict(), "success": bool(row["success"]),
                                  "distance": float(row["distance"]), "label_seq_len": labels.seq_len,

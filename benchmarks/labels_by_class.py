@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
-import shlex
 from pathlib import Path
 
 import numpy as np
 import torch
 from evaluation_bench import ROOT, check_stem, run, split_arg, split_out, write_result
+from command_line import rerun_command
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from matplotlib.figure import Figure
@@ -152,7 +152,7 @@ def main(argv: list[str]) -> dict:
                                            heads.get("advantage"), heads.get("expected_difference"))
         prices[str(path)] = model.fall_cost
     plot(figure, labels, models)
-    result = {"command": shlex.join(["python", "benchmarks/labels_by_class.py", *argv]),
+    result = {"command": rerun_command(__file__, argv),
               "source": source, "dataset": str(directory), "samples": len(samples),
               "difficulty": difficulty if source == "probe" else list(cfg.data.difficulty_range),
               "margin": margin, "in_sample": source == "train", "labels": labels,

@@ -21,12 +21,12 @@ from __future__ import annotations
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 import json
-import shlex
 from pathlib import Path
 
 import numpy as np
 import torch
 from evaluation_bench import RESULTS, ROOT, run, split_out, write_result
+from command_line import rerun_command
 from hydra import compose, initialize_config_dir
 from matplotlib.figure import Figure
 from omegaconf import OmegaConf
@@ -137,7 +137,7 @@ def main(argv: list[str]) -> dict:
                               for c in CLOSED_LOOP} for key in PROBE_KEYS} for p in PROBES}
     figure = ROOT / "docs" / "offline_vs_closed_loop.png"
     plot(figure, table, correlations)
-    result = {"command": shlex.join(["python", "benchmarks/offline_vs_closed_loop.py", *argv]),
+    result = {"command": rerun_command(__file__, argv),
               "ablation": stem, "probe": {**probe, "samples_per_probe": {p: len(s) for p, s in samples.items()}},
               "variants": table, "correlations": correlations, "figure": str(figure.relative_to(ROOT))}
     return write_result("offline_vs_closed_loop", result)

@@ -30,12 +30,12 @@ a run of the oracle on validation courses.
 from __future__ import annotations
 
 import json
-import shlex
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
+from command_line import rerun_command
 from evaluation_bench import RESULTS, ROOT, check_stem, run, split_arg, write_result
 
 from cart.errors import ConfigError
@@ -53,12 +53,6 @@ def _weighted(directions: dict, key: str, weight: str) -> float | None:
     pairs = [(d[key], d[weight]) for d in directions.values() if d.get(key) is not None and d.get(weight)]
     total = sum(w for _, w in pairs)
     return sum(v * w for v, w in pairs) / total if total else None
-
-
-def shell_command(argv: list[str]) -> str:
-    """The command line that regenerates the result, quoted for a shell: a look table's braces and
-    commas (``eval.look_commands={grass:[1.0,0.0],drift:[0.4,0.0]}``) would otherwise be expanded."""
-    return shlex.join(["python", "benchmarks/paradox.py", *argv])
 
 
 def pooled(directions: dict) -> dict:
@@ -142,7 +136,7 @@ def main(argv: list[str]) -> dict:
             if study.returncode != 0:
                 sys.exit(study.returncode)
             directions[terrain] = {"direction": DIRECTIONS[terrain], **json.loads(out.read_text())}
-    result = write_result(stem, {"command": shell_command(argv),
+    result = write_result(stem, {"command": rerun_command(__file__, argv),
                                  **pooled(directions), "directions": directions})
     return {k: result[k] for k in ("switch_fraction", "switch_fraction_vision_only", "switch_latency_s")}
 

@@ -28,10 +28,10 @@ from __future__ import annotations
 
 import csv
 import json
-import shlex
 from pathlib import Path
 
 import numpy as np
+from command_line import rerun_command
 from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
 from matplotlib.figure import Figure
 
@@ -187,7 +187,7 @@ def main(argv: list[str]) -> dict:
     line = constant_line_block(constants_arg, terrain, courses[0], rows, method, baselines, shared) \
         if constants_arg else None
     plot(figure, rows, [method, *baselines], shared, terrain, line)
-    out = {"command": shlex.join(["python", "benchmarks/paradox_replicates.py", f"studies={studies_arg}",
+    out = {"command": rerun_command(__file__, [f"studies={studies_arg}",
                                   f"method={method}", f"baselines={baselines_arg}",
                                   *([f"constants={constants_arg}"] if constants_arg else []), f"result={stem}",
                                   *([f"figure={figure_text}"] if figure_text else [])]),

@@ -14,9 +14,9 @@ from __future__ import annotations
 import cart  # noqa: F401  (first: selects MUJOCO_GL=egl before mujoco picks a GL backend)
 
 import argparse
-import shlex
 
 from evaluation_bench import RESULTS, evaluation_config, run, split_out, write_result
+from command_line import rerun_command
 
 from cart.eval.statistics import method_summary
 from cart.eval.runner import run_trials
@@ -40,7 +40,7 @@ def main(argv: list[str]) -> dict:
                         help="noise scales, comma-separated (eval.noise.scale)")
     args, overrides = parser.parse_known_args(argv)
     out, keep = split_out(overrides, RESULTS / "reachability_run")
-    result = {"command": shlex.join(["python", "benchmarks/reachability.py", *argv]), "run_dir": str(out),
+    result = {"command": rerun_command(__file__, argv), "run_dir": str(out),
               "scales": {}}
     for i, scale in enumerate(args.scales):
         methods = "[nominal,oracle,robust_oracle]" if i == 0 else "[robust_oracle]"

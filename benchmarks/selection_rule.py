@@ -39,6 +39,7 @@ import hashlib
 import itertools
 from pathlib import Path
 
+from command_line import rerun_command
 from evaluation_bench import ROOT, check_stem, evaluation_config, run, split_arg, split_out, write_result
 from omegaconf import open_dict
 
@@ -151,7 +152,7 @@ def main(argv: list[str]) -> dict:
     override = (f"eval.hold={str(best['hold']).lower()} eval.margin={best['margin']:g} eval.fall_cost={price:g} "
                 f"eval.speedup_after={best['speedup_after']} eval.speedup_cost={best['speedup_cost']:g} "
                 f"eval.max_alpha_step={'null' if step is None else format(step, 'g')}")
-    result = {"command": " ".join(["python", "benchmarks/selection_rule.py", *argv]),
+    result = {"command": rerun_command(__file__, argv),
               "model_sha256": scored, "stored": store_text == "true",
               "terrains": list(cfg.eval.terrains), "trials": trials,
               "criterion": criterion, "line": [str(p) for p in line_dirs],

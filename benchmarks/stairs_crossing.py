@@ -22,6 +22,7 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 from tqdm import tqdm
+from command_line import rerun_command
 
 import cart.config.store  # noqa: F401
 from cart.config.paths import CONF_DIR
@@ -57,7 +58,7 @@ def main() -> None:
         row["crossed"] = sum(r["success"] for r in row["trials"])
         row["fell"] = sum(r["fell"] for r in row["trials"])
         row["seeds"] = len(row["trials"])
-    out = {"command": " ".join(["python", "benchmarks/stairs_crossing.py", *sys.argv[1:]]),
+    out = {"command": rerun_command(__file__, sys.argv[1:]),
            "robot": "anymal", "command_alpha_dh": [1.0, 0.0], "speed": 0.6, "scenarios": list(rows.values())}
     OUT.write_text(json.dumps(out, indent=1) + "\n")
     for row in rows.values():

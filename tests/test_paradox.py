@@ -388,8 +388,8 @@ def test_each_paradox_study_gets_a_run_directory_of_its_own(tmp_path):
 
 def test_paradox_benchmark_writes_a_command_a_shell_runs_as_given():
     """A look table's braces and commas must reach Hydra as one word, not be expanded by the shell."""
-    bench = load_benchmark("paradox")
+    command_line = load_benchmark("command_line")
     argv = ["courses=grass_drift", "eval.look_commands={grass:[1.0,0.0],drift:[0.4,0.0]}", "study.methods=[cart]"]
-    line = bench.shell_command(argv)
+    line = command_line.rerun_command(str(load_benchmark("paradox").__file__), argv)
     assert shlex.split(line) == ["python", "benchmarks/paradox.py", *argv]
     assert "'eval.look_commands={grass:[1.0,0.0],drift:[0.4,0.0]}'" in line
