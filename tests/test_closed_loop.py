@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from cart.data.collect import episode_seeds
 from cart.errors import ConfigError
 from cart.eval.closed_loop import run_trial
-from cart.eval.policies import look_commands, make_policy
+from cart.eval.policies import FixedCommand, look_commands, make_policy
 from cart.eval.statistics import closed_loop_targets
 from cart.modules.build import build_model
 from cart.modules.model_io import RECORDED, save_model
@@ -42,6 +42,17 @@ def test_each_method_runs_an_episode(method):
     assert out["surface_profile"] == ["concrete/concrete"] * 3  # the ground under the base: the start tile
     if method == "conservative":
         assert set(out["alpha_profile"]) == {0.6}
+
+
+def test_a_command_drives_the_same_trial_whatever_precision_the_policy_holds_it_in():
+    """A model or library holds 0.6 as float32 (0.6000000238); the controller must get the 0.6 a
+    fixed command gives, or two methods commanding alike drift apart (a fall, 80 s on)."""
+    cfg, library, data = _setup()
+    rows = [run_trial(cfg, library, FixedCommand("conservative", a, d), episode_seeds(data, 99, 0), 3)
+            for a, d in ((0.6, 0.04), (np.float32(0.6), np.float32(0.04)))]
+    assert rows[0]["alpha_profile"] == rows[1]["alpha_profile"] == [0.6] * 3
+    assert rows[1]["dh_profile"] == [0.04] * 3
+    assert rows[0]["distance"] == rows[1]["distance"] and rows[0]["cost"] == rows[1]["cost"]
 
 
 def test_oracle_cost_is_no_higher_than_any_other_method_on_the_same_seeds():

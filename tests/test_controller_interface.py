@@ -48,16 +48,19 @@ def test_a_controller_must_declare_its_channels():
         check_controller_accepts(bad)
 
 
-def test_a_trials_decision_costs_what_its_label_says():
-    """The nominal candidate's label from a state and the realised cost of executing it from
-    that state are one measurement: same physics, same controller, same cost function."""
+@pytest.mark.parametrize("command", [(1.0, 0.0), (0.6, 0.04)])  # 0.6 and 0.04 have no exact float32
+def test_a_trials_decision_costs_what_its_label_says(command):
+    """A candidate's label from a state and the realised cost of executing its command from that
+    state are one measurement: same physics, same controller, same cost function, same command
+    (the library's float32 value applied as the decimal a fixed command gives)."""
     cfg = compose("evaluate", *SMALL)
     library = build_library(OmegaConf.to_object(cfg.tss))
+    k = int(np.flatnonzero(np.isclose(library.sequences[:, 0], command).all(axis=1))[0])
     seeds = course_seeds(1_000_123, 0.3)
     ep = Episode(cfg, library, seeds)
     ep.act(1.0, 0.0)  # the trial's warm-up decision
-    label = ep.brancher.label(library).costs[library.nominal_index]
+    label = ep.brancher.label(library).costs[k]
     ep.task.close()
-    row = run_trial(cfg, library, FixedCommand("nominal", 1.0, 0.0), course_seeds(1_000_123, 0.3), 1, warmup=1)
+    row = run_trial(cfg, library, FixedCommand("fixed", *command), course_seeds(1_000_123, 0.3), 1, warmup=1)
     assert row["decisions"] == 1
-    assert row["cost"] == pytest.approx(float(label), rel=1e-5)
+    assert row["cost"] == pytest.approx(float(label), rel=1e-6)  # labels are float32

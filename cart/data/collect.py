@@ -20,7 +20,7 @@ from cart.data.rollout import Brancher, Labels
 from cart.sim.task import TraversalTask
 from cart.sim.setup import controller_factory, task_config, world_from_config
 from cart.sim.state_noise import StateNoise
-from cart.tss import SequenceLibrary
+from cart.tss import SequenceLibrary, applied_command
 
 # (labels, behaviour random stream, K, the decision's observation) -> executed library index
 Chooser = Callable[[Labels | None, np.random.Generator, int, dict], int]
@@ -161,8 +161,7 @@ def run_episode(cfg: DictConfig, library: SequenceLibrary, seeds: EpisodeSeeds, 
         if kept:
             sample.update(executed=k, step=step, difficulty=seeds.difficulty, terrain_seed=seeds.terrain)
             samples.append(sample)
-        alpha, dh = library.sequences[k, 0]
-        ep.act(float(alpha), float(dh))
+        ep.act(*applied_command(*library.sequences[k, 0]))
         decisions += 1
     ep.task.close()
     return EpisodeRun(samples, ep.data.qpos.copy(), bool(ep.task.fell), decisions)

@@ -23,7 +23,7 @@ from cart.sim.control.base import LowLevelController
 from cart.sim.robot import RobotLayout
 from cart.sim.state_noise import StateNoise, perturb
 from cart.sim.terrain.course import TerrainCourse
-from cart.tss import SequenceLibrary
+from cart.tss import SequenceLibrary, applied_commands
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ class Brancher:
         alive = np.ones(k, dtype=bool)
         rot, vel = meas.trunk_motion_batch(datas, lay)
         for j in range(seq_len):
-            alpha, dh = sequences[:, j, 0].astype(np.float64), sequences[:, j, 1].astype(np.float64)
+            alpha, dh = applied_commands(sequences[:, j, 0]), applied_commands(sequences[:, j, 1])
             for _ in range(self.ticks_per_decision):
                 y = np.array([d.qpos[q + 1] for d in datas])
                 v_ref = reference_velocity_batch(y, rot, t.speed, t.heading_gain, t.lateral_gain)

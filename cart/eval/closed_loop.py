@@ -20,7 +20,7 @@ from cart.sim import measurements as meas
 from cart.sim.metrics import episode_metrics
 from cart.sim.trial_recording import recorder_from_config
 from cart.sim.video import FollowVideo
-from cart.tss import SequenceLibrary
+from cart.tss import SequenceLibrary, applied_command
 
 
 def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: EpisodeSeeds,
@@ -60,7 +60,8 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
             break
         surfaces.append("/".join(ep.surface()))  # the ground under the base as the decision is made: "look/feel"
         blind = bool(blind_schedule[i]) if blind_schedule and i < len(blind_schedule) else False
-        alpha, dh, k = policy.choose(ep, seeds.behaviour, blind)
+        *command, k = policy.choose(ep, seeds.behaviour, blind)
+        alpha, dh = applied_command(*command)
         caption = f"{policy.name}: candidate {k}  alpha {alpha:.2f}  dh {dh:+.3f} m{'  blind' if blind else ''}"
         if recorder is not None:
             recorder.decision(ep.observe(), policy.name, k, alpha, dh, blind,

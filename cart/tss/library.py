@@ -19,6 +19,7 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from cart.config.schema import TssConfig
 from cart.errors import ConfigError
@@ -32,6 +33,19 @@ def command_key(alpha: float, dh: float) -> Command:
     """One command as a dictionary key: rounded to 0.01, finer than any grid step, so that a
     command read back from a trial row or a float32 library compares equal to the grid's."""
     return round(float(alpha), 2), round(float(dh), 2)
+
+
+def applied_commands(values: ArrayLike) -> np.ndarray:
+    """Commands as configured (0.4), not their float32 image (0.4000000059604645) in a library or
+    model buffer: the gait is chaotic enough over a course that a 6e-9 difference in alpha turns a
+    walk into a fall, so two methods commanding the same must drive the same trajectory."""
+    return np.round(np.asarray(values, dtype=np.float64), 6)
+
+
+def applied_command(alpha: float, dh: float) -> Command:
+    """One (alpha, dh) as the controller receives it (:func:`applied_commands`)."""
+    a, d = applied_commands([alpha, dh]).tolist()
+    return a, d
 
 
 @dataclass(frozen=True)
