@@ -113,6 +113,28 @@ def test_the_benchmark_reads_a_dataset_and_scores_a_model_on_it(tmp_path, monkey
     assert (tmp_path / "classes.png").stat().st_size > 0 and result["figure"] == str(tmp_path / "classes.png")
 
 
+def test_label_weights_reprices_a_dataset_from_its_stored_terms(tmp_path, monkeypatch, trained_checkpoint):
+    """At the config's own weights the re-priced labels are the stored ones; a fall price moves each
+    command's mean J by the price times its fall rate (one-decision labels: one plan per command)."""
+    bench = load_benchmark("label_weights")
+    monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
+    data = trained_checkpoint.parent.parent / "data"
+    world = ["robot=anymal", "terrain=snow_grass", *SMALL[:3], "data.num_samples=12", "data.shard_size=6",
+             "data.max_decisions=6", "data.workers=1", f"data.root={data}"]
+    line = bench.main(["fall_penalty=0,5", "w_track=1,3", "result=weights", *world])
+    result = json.loads((tmp_path / "weights.json").read_text())
+    assert line["samples"] == result["samples"] == 12 and result["reproduces_stored_j"] < 1e-5
+    tables = {(t["w_track"], t["fall_penalty"]): t["classes"] for t in result["tables"]}
+    assert set(tables) == {(1.0, 0.0), (1.0, 5.0), (3.0, 0.0), (3.0, 5.0)}
+    for surface, priced in tables[(1.0, 5.0)].items():
+        free = tables[(1.0, 0.0)][surface]
+        for command, cost in priced["mean_cost"].items():
+            assert cost - free["mean_cost"][command] == pytest.approx(5.0 * priced["fell"][command], abs=1e-5)
+        assert all(tables[(3.0, 0.0)][surface]["mean_cost"][c] >= free["mean_cost"][c] for c in free["mean_cost"])
+    with pytest.raises(ConfigError, match="w_track=fast"):
+        bench.main(["w_track=fast", *world])
+
+
 def test_the_benchmark_names_a_bad_argument(tmp_path):
     bench = load_benchmark("labels_by_class")
     with pytest.raises(ConfigError, match="source=labels: one of probe, train"):

@@ -37,6 +37,17 @@ def cost_terms(cfg: CostConfig) -> tuple[str, ...]:
     return TERMS + ((RATE_TERM,) if cfg.w_rate > 0 else ())
 
 
+def cost_weights(cfg: CostConfig) -> np.ndarray:
+    """The weight of each of :func:`cost_terms` (the order of the stored ``cost_terms`` columns)."""
+    return np.array([cfg.w_dq, cfg.w_track, cfg.w_effort] + ([cfg.w_rate] if cfg.w_rate > 0 else []))
+
+
+def total_cost(terms: np.ndarray, fell: np.ndarray, cfg: CostConfig) -> np.ndarray:
+    """J from the terms (``[..., len(cost_terms(cfg))]``) and whether each rollout fell: w . terms,
+    plus ``fall_penalty`` for a fall. Labels store both, so other weights re-price them without a rollout."""
+    return np.asarray(terms, dtype=np.float64) @ cost_weights(cfg) + np.where(fell, cfg.fall_penalty, 0.0)
+
+
 def validate_cost(cfg: CostConfig) -> None:
     weights = {"cost.w_dq": cfg.w_dq, "cost.w_track": cfg.w_track, "cost.w_effort": cfg.w_effort,
                "cost.w_rate": cfg.w_rate}
@@ -74,12 +85,10 @@ class CostAccumulator:
         scales = RobotScales.of(layout)
         self.rate = cfg.w_rate > 0
         scale = [1.0 / scales.v_char, 1.0 / scales.v_char, 1.0 / (12 * scales.tau_char ** 2)]
-        weights = [cfg.w_dq, cfg.w_track, cfg.w_effort]
         if self.rate:
             scale.append(1.0 / scales.omega_char ** 2)
-            weights.append(cfg.w_rate)
-        self._scale, self.weights = np.array(scale), np.array(weights)
-        self.sums = np.zeros((k, len(weights)))
+        self._scale = np.array(scale)
+        self.sums = np.zeros((k, len(scale)))
 
     def add_tick(self, datas: list, rot: np.ndarray, vel: np.ndarray, v_ref: np.ndarray, alpha: np.ndarray,
                  active: np.ndarray) -> None:
@@ -110,4 +119,4 @@ class CostAccumulator:
     def result(self, horizon_ticks: int, fell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J [K], terms [K, len(cost_terms)]): means over the whole horizon (a fall stops accumulation)."""
         terms = self.sums / max(horizon_ticks, 1)
-        return terms @ self.weights + np.where(fell, self.cfg.fall_penalty, 0.0), terms
+        return total_cost(terms, fell, self.cfg), terms
