@@ -42,6 +42,17 @@ def split_out(argv: list[str], default: Path) -> tuple[Path, list[str]]:
     return Path(out), rest
 
 
+def number_list(option: str, text: str) -> list[float]:
+    """``option=1,2,3`` as numbers, or one line naming the option."""
+    try:
+        values = [float(x) for x in text.split(",") if x]
+    except ValueError:
+        raise ConfigError(f"{option}={text}: a comma-separated list of numbers, e.g. 0,0.02,0.05") from None
+    if not values:
+        raise ConfigError(f"{option}=: give at least one value")
+    return values
+
+
 def check_stem(option: str, stem: str) -> str:
     """``stem`` if it names a file in benchmarks/results/ (checked before the work, not after it)."""
     if not stem or "/" in stem:

@@ -24,7 +24,7 @@ import itertools
 from pathlib import Path
 
 import numpy as np
-from evaluation_bench import ROOT, check_stem, run, split_arg, write_result
+from evaluation_bench import ROOT, check_stem, number_list, run, split_arg, write_result
 from command_line import rerun_command
 from hydra import compose, initialize_config_dir
 from labels_by_class import surfaces_of
@@ -41,19 +41,10 @@ from cart.tss import build_library
 WEIGHTS = ("w_dq", "w_track", "w_effort", "fall_penalty")
 
 
-def _values(key: str, text: str) -> list[float]:
-    try:
-        values = [float(x) for x in text.split(",") if x]
-    except ValueError:
-        raise ConfigError(f"{key}={text}: a comma-separated list of numbers, e.g. 1,2,3") from None
-    if not values or any(v < 0 for v in values):
-        raise ConfigError(f"{key}={text}: give at least one value, each >= 0")
-    return values
-
-
 def weight_grid(own: CostConfig, given: dict[str, str]) -> list[CostConfig]:
-    """Every combination of the given weights; a weight not given keeps ``own``'s."""
-    axes = {k: _values(k, given[k]) if k in given else [getattr(own, k)] for k in WEIGHTS}
+    """Every combination of the given weights; a weight not given keeps ``own``'s (each checked as
+    ``cost.*`` is: no negative weight or price, not every weight zero)."""
+    axes = {k: number_list(k, given[k]) if k in given else [getattr(own, k)] for k in WEIGHTS}
     grid = [dataclasses.replace(own, **dict(zip(WEIGHTS, combo, strict=True)))
             for combo in itertools.product(*axes.values())]
     for cfg in grid:

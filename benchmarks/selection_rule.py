@@ -40,7 +40,7 @@ import itertools
 from pathlib import Path
 
 from command_line import rerun_command
-from evaluation_bench import ROOT, check_stem, evaluation_config, run, split_arg, split_out, write_result
+from evaluation_bench import ROOT, check_stem, evaluation_config, number_list, run, split_arg, split_out, write_result
 from omegaconf import open_dict
 
 import cart.config.store  # noqa: F401
@@ -48,16 +48,6 @@ from cart.errors import ConfigError
 from cart.eval.constant_line import constant_rows, points
 from cart.eval.margin import CRITERIA, best_row, margin_table, validation_courses
 from cart.modules.model_io import load_model, set_selection
-
-
-def _numbers(option: str, text: str) -> list[float]:
-    try:
-        values = [float(x) for x in text.split(",") if x]
-    except ValueError:
-        raise ConfigError(f"{option}={text}: a comma-separated list of numbers, e.g. 0,0.02,0.05") from None
-    if not values:
-        raise ConfigError(f"{option}=: give at least one value")
-    return values
 
 
 def main(argv: list[str]) -> dict:
@@ -80,21 +70,21 @@ def main(argv: list[str]) -> dict:
         raise ConfigError(f"store={store_text}: true or false")
     out, overrides = split_out(rest, ROOT / "outputs" / "selection_rule" / stem)
     check_stem("result=", stem)
-    margins = _numbers("margins", margins_text)
+    margins = number_list("margins", margins_text)
     if any(m < 0 for m in margins):
         raise ConfigError(f"margins={margins_text}: every margin must be >= 0 (J units)")
     if not trials_text.isdigit() or int(trials_text) < 1:
         raise ConfigError(f"trials={trials_text}: a whole number of validation courses >= 1")
-    speedups = _numbers("speedups", speedups_text)
+    speedups = number_list("speedups", speedups_text)
     if any(k < 1 or k != int(k) for k in speedups):
         raise ConfigError(f"speedups={speedups_text}: whole numbers of decisions >= 1 (1: a faster command at once)")
-    tolls = _numbers("speedup_costs", tolls_text)
+    tolls = number_list("speedup_costs", tolls_text)
     if any(c < 0 for c in tolls):
         raise ConfigError(f"speedup_costs={tolls_text}: every speed-up cost must be >= 0 (J units)")
-    steps = [None if x == "none" else _numbers("alpha_steps", x)[0] for x in steps_text.split(",")]
+    steps = [None if x == "none" else number_list("alpha_steps", x)[0] for x in steps_text.split(",")]
     if any(x is not None and x <= 0 for x in steps):
         raise ConfigError(f"alpha_steps={steps_text}: none or numbers > 0 (the most alpha may change per decision)")
-    prices = [None if x == "none" else _numbers("fall_costs", x)[0] for x in prices_text.split(",")]
+    prices = [None if x == "none" else number_list("fall_costs", x)[0] for x in prices_text.split(",")]
     if any(x is not None and x < 0 for x in prices):
         raise ConfigError(f"fall_costs={prices_text}: none or numbers >= 0 (J of a predicted fall)")
     trials = int(trials_text)
