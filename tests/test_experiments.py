@@ -324,3 +324,16 @@ def test_dispatcher_names_the_run_directory_after_the_study(tmp_path):
     out = last_json(result)
     assert (tmp_path / "outputs" / "experiments" / "dq_vibration") in Path(out["dir"]).parents
     assert (Path(out["dir"]) / "runs.csv").exists()
+
+
+def test_go2_drift_track3_is_long_episodes_with_tracking_weighted_three_times():
+    """The one change is cost.w_track; the cost weights steer the data episodes and price the labels,
+    so the dataset is a new one while the library (and so a loaded model's check) is the same."""
+    episodes, track3 = (compose("train", f"experiment=go2_drift_{name}") for name in ("long_episodes", "track3"))
+    assert (episodes.cost.w_track, track3.cost.w_track) == (1.0, 3.0)
+    assert {k: v for k, v in track3.cost.items() if k != "w_track"} == \
+        {k: v for k, v in episodes.cost.items() if k != "w_track"}
+    assert track3.data == episodes.data and track3.terrain == episodes.terrain
+    specs = [spec_hash(dataset_spec(c, build_library(c.tss))) for c in (episodes, track3)]
+    assert specs[0] != specs[1]
+    assert build_library(track3.tss).content_hash == build_library(episodes.tss).content_hash
