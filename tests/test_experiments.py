@@ -105,6 +105,10 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     pairs = saved["paired"]["cart_vs_nominal"]["fall_pairs"]  # falls course by course, as the JSON records them
     assert pairs["both"] + pairs["only_a"] == saved["paired"]["cart_vs_nominal"]["falls"][0]
     assert pairs["both"] + pairs["only_b"] == saved["paired"]["cart_vs_nominal"]["falls"][1]
+    # each fall lies on one visit of one feel: on a visit both made, or on one only the faller reached
+    tiles = saved["paired"]["cart_vs_nominal"]["tile_falls"].values()
+    for side, only in ((0, "only_a"), (1, "only_b")):
+        assert sum(t["both"] + t[only] + t["unpaired_falls"][side] for t in tiles) == pairs["both"] + pairs[only]
     trials = (tmp_path / "out" / "trials.csv").read_text().splitlines()
     assert trials[0].startswith("method,seed,") and len(trials) == 1 + 5  # one row per method's trial
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())

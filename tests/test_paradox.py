@@ -153,6 +153,29 @@ def test_paired_replicates_pools_seeds_and_shares_a_seed_free_baseline():
     assert one == alone and one["replicates"] == 1
 
 
+def test_tile_fall_pairs_pair_the_kth_visit_to_a_surface_and_keep_lone_visits_apart():
+    def trial(seed, surfaces, fell):
+        return {"seed": seed, "time": 10.0, "slip": 1.0, "success": not fell, "fell": fell,
+                "surface_profile": surfaces}
+
+    course = ["grass/grass", "grass/drift", "grass/drift", "drift/drift", "grass/drift"]
+    assert paradox.surface_visits(trial(1, course, True)) == [
+        ("grass/grass", 0, False), ("grass/drift", 0, False), ("drift/drift", 0, False), ("grass/drift", 1, True)]
+    # course 1: both reach the second grass-looking drift, only cart falls there; course 2: the twin
+    # falls on the first drift, so cart's fall on the second one is on a visit the twin never made
+    cart = [trial(1, course, True), trial(2, course[:4], True)]
+    twin = [trial(1, course, False), trial(2, course[:2], True)]
+    by_method = {"cart": cart, "vision_only": twin}
+    tiles = paradox.paired_against(by_method, "cart", "vision_only", np.random.default_rng(0), n_boot=50)["tile_falls"]
+    assert tiles["drift"] == {"visits": 4, "both": 0, "only_a": 1, "only_b": 1, "sign_p": 1.0,
+                              "unpaired_falls": [1, 0]}
+    assert tiles["grass"] == {"visits": 2, "both": 0, "only_a": 0, "only_b": 0, "sign_p": 1.0,
+                              "unpaired_falls": [0, 0]}
+    # rows without profiles (as a trial store's summary) are paired by course alone
+    bare = {m: [{k: v for k, v in r.items() if k != "surface_profile"} for r in rows] for m, rows in by_method.items()}
+    assert "tile_falls" not in paradox.paired_against(bare, "cart", "vision_only", np.random.default_rng(0), n_boot=50)
+
+
 def test_constant_line_is_the_lower_hull_and_falls_above_it_are_read_at_each_methods_time():
     # (time, fall rate): the middle point above the chord is no vertex, a point below it is
     assert paradox.constant_line([(30, 0.0), (10, 1.0), (20, 0.9)]).tolist() == [[10, 1.0], [30, 0.0]]

@@ -188,6 +188,54 @@ def paired_replicates(replicates: list[tuple[list[dict], list[dict]]], rng: np.r
     mine_fell, theirs_fell = [bool(m["fell"]) for m, _ in pairs], [bool(t["fell"]) for _, t in pairs]
     out["falls"] = [sum(mine_fell), sum(theirs_fell)]
     out["fall_pairs"] = fall_discordance(mine_fell, theirs_fell)
+    if pairs and all("surface_profile" in r for p in pairs for r in p):
+        out["tile_falls"] = tile_fall_pairs(pairs)
+    return out
+
+
+def surface_visits(row: dict) -> list[tuple[str, int, bool]]:
+    """One trial's visits, in order: runs of decisions on one "visual/physical" surface, each as
+    (surface, k: how many visits to that surface came before it, whether the trial fell on it:
+    a fall ends the trial, so only its last visit can)."""
+    surfaces, seen, out, i = row["surface_profile"], Counter(), [], 0
+    while i < len(surfaces):
+        j = i
+        while j < len(surfaces) and surfaces[j] == surfaces[i]:
+            j += 1
+        out.append((surfaces[i], seen[surfaces[i]], bool(row["fell"]) and j == len(surfaces)))
+        seen[surfaces[i]] += 1
+        i = j
+    return out
+
+
+def tile_fall_pairs(pairs: list[tuple[dict, dict]]) -> dict[str, dict]:
+    """Falls of two methods' trials on the same course (``pairs``) visit by visit, per physical
+    class: the k-th visit to one "visual/physical" surface of a course is the same stretch of
+    ground for both where both reach it, so falls on the same tiles say the course is the hazard
+    and falls on different tiles say the state each method brought there is. Per class, over the
+    visits both made, :func:`fall_discordance` (``visits`` counts them), and the falls on visits
+    only one method reached (``unpaired_falls``, each method's own: the other fell earlier or ran
+    out of time)."""
+    shared: dict[str, tuple[list[bool], list[bool]]] = {}
+    unpaired: dict[str, list[int]] = {}
+    for mine, theirs in pairs:
+        a = {(s, k): f for s, k, f in surface_visits(mine)}
+        b = {(s, k): f for s, k, f in surface_visits(theirs)}
+        for key in a.keys() | b.keys():
+            physical = key[0].split("/")[1]
+            if key in a and key in b:
+                got = shared.setdefault(physical, ([], []))
+                got[0].append(a[key])
+                got[1].append(b[key])
+            else:
+                lone = unpaired.setdefault(physical, [0, 0])
+                lone[0] += int(a.get(key, False))
+                lone[1] += int(b.get(key, False))
+    out = {}
+    for physical in sorted(shared.keys() | unpaired.keys()):
+        fa, fb = shared.get(physical, ([], []))
+        out[physical] = {"visits": len(fa), **fall_discordance(fa, fb),
+                         "unpaired_falls": unpaired.get(physical, [0, 0])}
     return out
 
 

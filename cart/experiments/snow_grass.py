@@ -292,8 +292,7 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
     return out
 
 
-def _fall_pairs(cmp: dict) -> str:
-    pairs = cmp["fall_pairs"]
+def _fall_pairs(pairs: dict) -> str:
     return (f"both {pairs['both']}, only the first {pairs['only_a']}, only the second {pairs['only_b']}; "
             f"exact sign test p = {pairs['sign_p']:.2f}")
 
@@ -389,7 +388,12 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
                          f"on the {cmp['time_courses']} both crossed; slip over the course x{cmp['slip_ratio']:.2f} "
                          f"[{cmp['slip_ratio_ci95'][0]:.2f}, {cmp['slip_ratio_ci95'][1]:.2f}]; slip per second x"
                          f"{cmp['slip_per_s_ratio']:.2f}; falls {cmp['falls'][0]} vs {cmp['falls'][1]} "
-                         f"({_fall_pairs(cmp)})")
+                         f"({_fall_pairs(cmp['fall_pairs'])})")
+            for physical, tiles in cmp.get("tile_falls", {}).items():
+                if tiles["both"] + tiles["only_a"] + tiles["only_b"]:
+                    lines.append(f"  - on the same {physical} tiles ({tiles['visits']} visits both made): falls "
+                                 f"{_fall_pairs(tiles)}; on tiles one alone reached "
+                                 f"{tiles['unpaired_falls'][0]} vs {tiles['unpaired_falls'][1]}")
         first = {m: rows[0] for m, rows in measured["compared"].items()}
         # a feel is drawn in the colour of the look of the same name (each physical class has one)
         _plot_profiles(out / "command_profiles.png", first, dt, OmegaConf.to_object(cfg.surfaces).visual_rgb())
