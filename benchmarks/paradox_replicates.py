@@ -63,7 +63,30 @@ def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
                 raise ConfigError(f"studies: {study}/trials.csv line {line}: not a trial row of "
                                   f"method, {', '.join(TRIAL_COLUMNS)} ({err})") from None
             by_method.setdefault(r["method"], []).append(row)
+    attach_surfaces(study, by_method)
     return result, by_method
+
+
+def attach_surfaces(study: Path, by_method: dict[str, list[dict]]) -> None:
+    """Each trial row's ground per decision (``surface_profile``) from the study's profiles.csv, so the
+    pooled comparison pairs falls tile by tile too (``tile_falls``); a study without one (or a trial
+    it lacks) leaves the rows as they are and the pooled comparison goes by course alone."""
+    path = study / "profiles.csv"
+    if not path.is_file():
+        return
+    surfaces: dict[tuple[str, int], list[tuple[int, str]]] = {}
+    with open(path, newline="") as f:
+        for line, r in enumerate(csv.DictReader(f), start=2):
+            try:
+                surfaces.setdefault((r["method"], int(r["seed"])), []).append((int(r["decision"]), str(r["surface"])))
+            except (KeyError, TypeError, ValueError) as err:
+                raise ConfigError(f"studies: {path} line {line}: not a profile row of method, seed, decision, "
+                                  f"surface ({err})") from None
+    for method, rows in by_method.items():
+        for row in rows:
+            got = surfaces.get((method, row["seed"]))
+            if got:
+                row["surface_profile"] = [surface for _, surface in sorted(got)]
 
 
 def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,

@@ -170,6 +170,11 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     assert (pooled["replicates"], pooled["courses"]) == (2, 2)
     assert pooled["falls"] == [2 * f for f in saved["paired"]["cart_vs_nominal"]["falls"]]
     assert pooled["slip_ratio"] == pytest.approx(saved["paired"]["cart_vs_nominal"]["slip_ratio"])
+    # the first study's profiles.csv pairs its falls tile by tile; the second has none, so only its
+    # course-level pairs count and the tile pairs are the first study's alone
+    first_tiles = out["per_replicate"][0]["paired"]["cart_vs_nominal"]["tile_falls"]
+    assert first_tiles == saved["paired"]["cart_vs_nominal"]["tile_falls"]
+    assert "tile_falls" not in pooled and "tile_falls" not in out["per_replicate"][1]["paired"]["cart_vs_nominal"]
     assert json.loads((tmp_path / "paradox_replicates.json").read_text())["pooled"].keys() == out["pooled"].keys()
     # the study's constant 0.8 with nominal's 1.0 draws the constant-command line
     lined = bench.main([f"studies={first},{second}", "baselines=nominal,look_only", f"constants={first}",
