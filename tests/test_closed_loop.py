@@ -40,6 +40,8 @@ def test_each_method_runs_an_episode(method):
     assert np.isfinite(out["cost"]) and out["time"] > 1.0 and out["distance"] > 0.0
     assert len(out["alpha_profile"]) == 3
     assert out["surface_profile"] == ["concrete/concrete"] * 3  # the ground under the base: the start tile
+    # the base's mean forward speed per decision: walking forward, below a run, about the distance's pace
+    assert len(out["speed_profile"]) == 3 and all(0.0 < v < 3.0 for v in out["speed_profile"])
     if method == "conservative":
         assert set(out["alpha_profile"]) == {0.6}
 

@@ -121,7 +121,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     profiles = rows(tmp_path / "out" / "profiles.csv")
     assert {r["method"] for r in profiles} == {"nominal", "cart", "oracle", "look_only", "conservative"}
     assert {float(r["alpha"]) for r in profiles if r["method"] == "conservative"} == {0.8}  # eval's, not 0.6
-    assert {"seed", "decision", "surface", "alpha", "dh"} <= set(profiles[0])
+    assert {"seed", "decision", "surface", "alpha", "dh", "speed"} <= set(profiles[0])
+    assert all(float(r["speed"]) > -1.0 for r in profiles)  # every compared trial's decisions carry one
     # look_only commands its table's entry for the look under the base, whatever the feel; nominal elsewhere
     table = {"snow": 0.6, "grass": 1.2}
     looked = [(r["surface"].split("/")[0], float(r["alpha"])) for r in profiles if r["method"] == "look_only"]

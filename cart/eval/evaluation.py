@@ -16,7 +16,7 @@ from cart.eval.runner import run_trials
 from cart.eval.statistics import closed_loop_targets, improvements, method_summary, paired_against_baselines
 from cart.eval.tables import write_markdown
 
-PROFILE_KEYS = ("alpha_profile", "dh_profile", "blind_profile", "surface_profile")
+PROFILE_KEYS = ("alpha_profile", "dh_profile", "blind_profile", "surface_profile", "speed_profile")
 
 
 def write_results(out_dir: Path, rows: list[dict]) -> None:

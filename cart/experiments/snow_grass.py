@@ -18,7 +18,7 @@ grass-looking ice, or grass over rubble's hidden stones).
    means on the look's and the feel's true tiles (``feel_following``), and time, slip per
    second and per metre walked, falls and angular-rate variance per method (``cart.eval.paradox``).
 Writes decisions.csv, assignment.png, commands.csv, trials.csv (each method's trials on the
-held-out courses), profiles.csv (their commands and ground per decision), summary.md (with CART
+held-out courses), profiles.csv (their commands, ground and forward speed per decision), summary.md (with CART
 paired against vision_only and nominal) and, with
 ``study.results_json``, that JSON file too.
 """
@@ -292,6 +292,15 @@ def _command_report(by_method: dict[str, list[dict]], dt: float, sequences: np.n
     return out
 
 
+def _profile_rows(method: str, row: dict) -> list[dict]:
+    """A trial's decisions as profiles.csv rows: the ground, the command and the base's mean forward
+    speed (m/s) while it applied (what the robot carries onto the next tile; blank where the row has none)."""
+    speeds = row.get("speed_profile") or []
+    return [{"method": method, "seed": row["seed"], "decision": i, "surface": surface, "alpha": command[0],
+             "dh": command[1], "speed": speeds[i] if i < len(speeds) else None}
+            for i, (surface, command) in enumerate(paradox.decisions(row))]
+
+
 def _fall_pairs(pairs: dict) -> str:
     return (f"both {pairs['both']}, only the first {pairs['only_a']}, only the second {pairs['only_b']}; "
             f"exact sign test p = {pairs['sign_p']:.2f}")
@@ -342,10 +351,8 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
         write_csv(out / "trials.csv", [{"method": m, **{k: r[k] for k in TRIAL_COLUMNS}}
                                        for m, trials in measured["compared"].items() for r in trials])
         # per decision, so later analyses of the commands need no rerun
-        write_csv(out / "profiles.csv", [{"method": m, "seed": r["seed"], "decision": i, "surface": surface,
-                                          "alpha": command[0], "dh": command[1]}
-                                         for m, trials in measured["compared"].items() for r in trials
-                                         for i, (surface, command) in enumerate(paradox.decisions(r))])
+        write_csv(out / "profiles.csv", [p for m, trials in measured["compared"].items() for r in trials
+                                         for p in _profile_rows(m, r)])
         lines += [f"Held-out comparison courses ({s.compare_trials} per method): most frequent command per "
                   "look/feel surface (the oracle's row is the best-command table):", "",
                   *markdown_table(["method", "look/feel", "most frequent (alpha, dh)", "share", "mean alpha",
