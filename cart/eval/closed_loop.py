@@ -54,7 +54,7 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
         ep.act(1.0, 0.0)
     cost_cfg: CostConfig = OmegaConf.to_object(cfg.cost)
     lay = ep.task.layout
-    costs, alphas, dhs, blinds, surfaces, speeds = [], [], [], [], [], []
+    costs, alphas, dhs, blinds, surfaces, spans = [], [], [], [], [], []
     for i in range(max_decisions):
         if ep.done:
             break
@@ -67,11 +67,10 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
             recorder.decision(ep.observe(), policy.name, k, alpha, dh, blind,
                               getattr(policy, "last_scores", None), getattr(policy, "last_context", None))
         acc = CostAccumulator(cost_cfg, lay, 1)
-        forward = []  # the base's forward speed per tick: what a decision carries onto the next tile
+        first_tick = len(ep.task.log.rows["t"])  # the task logs every tick of the main trajectory
         for _ in range(ep.ticks):
             ep.act_tick(alpha, dh)
             rot, vel = meas.trunk_motion_batch([ep.data], lay)
-            forward.append(float(meas.yaw_frame_velocity_batch(vel, rot)[0, 0]))
             acc.add_tick([ep.data], rot, vel, ep.task.v_ref[None], np.array([alpha]), np.ones(1, dtype=bool))
             if ep.done:
                 break
@@ -80,7 +79,7 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
         if recorder is not None:
             recorder.cost(float(j[0]), terms[0], bool(ep.task.fell))
         blinds.append(blind)
-        speeds.append(float(np.mean(forward)))
+        spans.append((first_tick, len(ep.task.log.rows["t"])))
         alphas.append(alpha)
         dhs.append(dh)
     ep.task.close()
@@ -88,8 +87,10 @@ def run_trial(cfg: DictConfig, library: SequenceLibrary, policy: Policy, seeds: 
     if video is not None:
         video_path = str(video.save(Path(video_to)))
         video.close()
-    metrics = episode_metrics(ep.task.log.as_arrays(), ep.task.control_timestep, ep.task.success, ep.task.fell,
-                              distance_horizon)
+    log = ep.task.log.as_arrays()
+    metrics = episode_metrics(log, ep.task.control_timestep, ep.task.success, ep.task.fell, distance_horizon)
+    # the base's mean forward speed while each decision applied: what it carries onto the next tile
+    speeds = [float(log["v_base"][a:b, 0].mean()) for a, b in spans]
     metrics.update(method=policy.name, cost=float(np.mean(costs)) if costs else float("nan"),
                    decisions=len(costs), alpha_profile=alphas, dh_profile=dhs, blind_profile=blinds,
                    surface_profile=surfaces, speed_profile=speeds,
