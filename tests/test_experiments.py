@@ -15,7 +15,7 @@ from cart.data.generation import dataset_spec, spec_hash
 from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
 from cart.experiments.common import pearson
-from cart.experiments.snow_grass import natural_classes
+from cart.experiments.snow_grass import comparison_seeds, natural_classes
 from cart.experiments.sweep_summary import collect
 from cart.tss import build_library
 
@@ -78,8 +78,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     course = ["terrain.start_length=0.6", "terrain.tile_length_range=[1.0,1.0]", "terrain.num_tiles=3"]
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
-                          "study.compare_trials=1", f"study.results_json={tmp_path / 'paradox.json'}",
-                          "eval.hold=true", "eval.margin=10.0", "eval.conservative_alpha=0.8",
+                          "study.compare_trials=1", "study.compare_courses=[4002003]",  # one chosen course
+                          f"study.results_json={tmp_path / 'paradox.json'}", "eval.hold=true", "eval.margin=10.0", "eval.conservative_alpha=0.8",
                           "study.methods=[nominal,cart,oracle,look_only,conservative]",
                           "eval.look_commands={snow:[0.6,0.0],grass:[1.2,0.0]}"))
     saved = json.loads((tmp_path / "paradox.json").read_text())
@@ -111,6 +111,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
         assert sum(t["both"] + t[only] + t["unpaired_falls"][side] for t in tiles) == pairs["both"] + pairs[only]
     trials = (tmp_path / "out" / "trials.csv").read_text().splitlines()
     assert trials[0].startswith("method,seed,") and len(trials) == 1 + 5  # one row per method's trial
+    assert {line.split(",")[1] for line in trials[1:]} == {"4002003"}  # the chosen course, not the first
     assert saved["oracle_commands"] and all("/" in k and len(v) == 2 for k, v in saved["oracle_commands"].items())
     assert set(saved["oracle_best_commands"]) == set(saved["oracle_commands"])  # expected-cost bests, same surfaces
     assert all(len(v["costs"]) == 12 for v in saved["oracle_expected_cost_table"].values())  # every constant command
@@ -237,6 +238,21 @@ def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is
         plain["alpha_profile"][:2]
     assert longer.commands == labelled.commands and longer.rows[0]["predicted"] == labelled.rows[0]["predicted"]
     assert longer.rows[0]["label"] != labelled.rows[0]["label"]
+
+
+def test_the_paradox_study_drives_the_first_courses_or_the_chosen_ones():
+    study_cfg = compose("studies/snow_grass").study
+    study_cfg.compare_trials = 3
+    assert comparison_seeds(study_cfg) == [4002000, 4002001, 4002002]
+    study_cfg.compare_courses = [4002005, 4002000]  # as trials.csv names them, in the order given
+    assert comparison_seeds(study_cfg) == [4002005, 4002000]
+    study_cfg.compare_courses = 4002007
+    assert comparison_seeds(study_cfg) == [4002007]
+    for bad, why in (([4001999], ">= 4002000"), ([4002001, 4002001], "each once"), (["a"], "list of course seeds"),
+                     ([], "list of course seeds")):
+        study_cfg.compare_courses = bad
+        with pytest.raises(ConfigError, match=f"study.compare_courses: .*{why}"):
+            comparison_seeds(study_cfg)
 
 
 def test_unknown_study_missing_checkpoint_and_empty_sweep_are_clear_errors(tmp_path):

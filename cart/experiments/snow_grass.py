@@ -199,6 +199,22 @@ def _plot_profiles(path: Path, rows: dict[str, dict], dt: float, surface_colour:
     fig.savefig(path, dpi=120)
 
 
+def comparison_seeds(study: DictConfig) -> list[int]:
+    """The held-out course seeds every method drives: ``study.compare_courses`` where given (seeds as
+    trials.csv names them, to rerun chosen courses, e.g. recorded), else the first ``compare_trials``."""
+    first = int(study.seed_offset) + 2000
+    chosen = study.get("compare_courses")
+    if chosen is None:
+        return [first + k for k in range(int(study.compare_trials))]
+    seeds = list(chosen) if OmegaConf.is_list(chosen) or isinstance(chosen, list | tuple) else [chosen]
+    if not seeds or not all(isinstance(v, int) and not isinstance(v, bool) for v in seeds):
+        raise ConfigError(f"study.compare_courses: a list of course seeds, e.g. [{first},{first + 4}]; got {chosen}")
+    if any(v < first for v in seeds) or len(set(seeds)) != len(seeds):
+        raise ConfigError(f"study.compare_courses: held-out comparison seeds are >= {first} (study.seed_offset + "
+                          f"2000), each once; got {list(seeds)}")
+    return seeds
+
+
 def validate(cfg: DictConfig, out: Path) -> None:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands
@@ -210,6 +226,7 @@ def validate(cfg: DictConfig, out: Path) -> None:
         raise ConfigError(f"ckpt: {cfg.ckpt} has no exteroceptive encoders; the study compares vision and proprio")
     if s.calibration_runs < 1 or s.traversals < 1 or s.compare_trials < 0:
         raise ConfigError("study.calibration_runs and study.traversals must be >= 1, study.compare_trials >= 0")
+    comparison_seeds(s)
     classes = natural_classes(cfg)
     if len(classes) < 2 or not any(p.visual != p.physical for p in cfg.terrain.surfaces):
         raise ConfigError(f"terrain={cfg.terrain.name}: needs two surfaces that look as they feel and a paradox "
@@ -258,8 +275,7 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             r["tile"] = tile_type(r["visual"], r["physical"], classes)
         for part in latencies:
             latencies[part] += switch_latencies(rows, f"assign_{part}", dt)
-    compare_jobs = [(cfg, m, base + 2000 + k, int(s.traversal_decisions), out)
-                    for k in range(int(s.compare_trials)) for m in s.methods]
+    compare_jobs = [(cfg, m, seed, int(s.traversal_decisions), out) for seed in comparison_seeds(s) for m in s.methods]
     compared = parallel_map(_compare, compare_jobs, int(s.workers), "method comparison", progress)
     by_method: dict[str, list[dict]] = {}
     for (_, method, _, _, _), row in zip(compare_jobs, compared, strict=True):
@@ -353,7 +369,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
         # per decision, so later analyses of the commands need no rerun
         write_csv(out / "profiles.csv", [p for m, trials in measured["compared"].items() for r in trials
                                          for p in _profile_rows(m, r)])
-        lines += [f"Held-out comparison courses ({s.compare_trials} per method): most frequent command per "
+        lines += [f"Held-out comparison courses ({len(comparison_seeds(s))} per method): most frequent command per "
                   "look/feel surface (the oracle's row is the best-command table):", "",
                   *markdown_table(["method", "look/feel", "most frequent (alpha, dh)", "share", "mean alpha",
                                    "mean dh", "decisions"], rows), "",

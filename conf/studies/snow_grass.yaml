@@ -23,6 +23,7 @@ study:
   # the comparison on held-out paradox courses: each method drives the same compare_trials courses
   methods: [nominal, cart, oracle]  # add vision_only with vision_only_ckpt (train.py ... ablation=no_proprio)
   compare_trials: 3
+  compare_courses: null  # or seeds from trials.csv, e.g. [4002000,4002004]: rerun just those courses (in place of compare_trials)
   vision_only_ckpt: null
   results_json: null  # also write the JSON line here, e.g. benchmarks/results/paradox.json
   workers: 2
