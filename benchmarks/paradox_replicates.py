@@ -68,25 +68,32 @@ def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
 
 
 def attach_surfaces(study: Path, by_method: dict[str, list[dict]]) -> None:
-    """Each trial row's ground per decision (``surface_profile``) from the study's profiles.csv, so the
-    pooled comparison pairs falls tile by tile too (``tile_falls``); a study without one (or a trial
-    it lacks) leaves the rows as they are and the pooled comparison goes by course alone."""
+    """Each trial row's ground and command per decision (``surface_profile``, ``alpha_profile``,
+    ``dh_profile``, and ``speed_profile`` where the file has speeds) from the study's profiles.csv, so
+    the pooled comparison pairs falls tile by tile too (``tile_falls``); a study without one (or a
+    trial it lacks) leaves the rows as they are and the pooled comparison goes by course alone."""
     path = study / "profiles.csv"
     if not path.is_file():
         return
-    surfaces: dict[tuple[str, int], list[tuple[int, str]]] = {}
+    profiles: dict[tuple[str, int], list[tuple]] = {}
     with open(path, newline="") as f:
         for line, r in enumerate(csv.DictReader(f), start=2):
             try:
-                surfaces.setdefault((r["method"], int(r["seed"])), []).append((int(r["decision"]), str(r["surface"])))
+                speed = float(r["speed"]) if r.get("speed") else None  # blank: a row recorded without speeds
+                profiles.setdefault((r["method"], int(r["seed"])), []).append(
+                    (int(r["decision"]), str(r["surface"]), float(r["alpha"]), float(r["dh"]), speed))
             except (KeyError, TypeError, ValueError) as err:
                 raise ConfigError(f"studies: {path} line {line}: not a profile row of method, seed, decision, "
-                                  f"surface ({err})") from None
+                                  f"surface, alpha, dh ({err})") from None
     for method, rows in by_method.items():
         for row in rows:
-            got = surfaces.get((method, row["seed"]))
-            if got:
-                row["surface_profile"] = [surface for _, surface in sorted(got)]
+            got = sorted(profiles.get((method, row["seed"]), []))
+            if not got:
+                continue
+            for i, key in enumerate(("surface_profile", "alpha_profile", "dh_profile", "speed_profile"), start=1):
+                row[key] = [g[i] for g in got]
+            if None in row["speed_profile"]:
+                del row["speed_profile"]
 
 
 def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,

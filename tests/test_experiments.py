@@ -79,7 +79,8 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
                           "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
                           "study.compare_trials=1", "study.compare_courses=[4002003]",  # one chosen course
-                          f"study.results_json={tmp_path / 'paradox.json'}", "eval.hold=true", "eval.margin=10.0", "eval.conservative_alpha=0.8",
+                          f"study.results_json={tmp_path / 'paradox.json'}", "eval.hold=true", "eval.margin=10.0",
+                          "eval.conservative_alpha=0.8",
                           "study.methods=[nominal,cart,oracle,look_only,conservative]",
                           "eval.look_commands={snow:[0.6,0.0],grass:[1.2,0.0]}"))
     saved = json.loads((tmp_path / "paradox.json").read_text())
@@ -153,6 +154,28 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     pooled_over_replicates(tmp_path, monkeypatch, saved)
 
 
+def falls_of_studies(tmp_path, first, without_profiles) -> None:
+    """benchmarks/paradox_falls.py on the study and a copy of it: every fall of trials.csv placed, each one
+    run in both (the copy replays it), no traces without recordings; a study without profiles refused."""
+    bench = load_benchmark("paradox_falls")
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for name in ("result.json", "trials.csv", "profiles.csv"):
+        (copy / name).write_text((first / name).read_text())
+    out = bench.main([f"studies={first},{copy}", "before=3"])
+    fell = {m: sum(r["fell"] == "True" for r in rows(first / "trials.csv") if r["method"] == m)
+            for m in out["studies"][0]["trials"]}
+    assert {m: len(f) for m, f in out["studies"][0]["falls"].items()} == fell
+    assert {m: sum(c.values()) for m, c in out["studies"][0]["falls_by_surface"].items()} == fell
+    assert out["shared_falls"] == [{"studies": [0, 1], "same_run_falls": fell}]
+    assert out["studies"][0]["traces"] == [] and "before=3" in out["command"]
+    assert (tmp_path / "paradox_falls.json").is_file()
+    with pytest.raises(ConfigError, match="profiles.csv"):
+        bench.main([f"studies={without_profiles}"])
+    with pytest.raises(ConfigError, match="before=0"):
+        bench.main([f"studies={first}", "before=0"])
+
+
 def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     """benchmarks/paradox_replicates.py on the study's directory and a second replicate of it whose
     nominal, look_only and constant rows are gone: the first two are then the first study's, shared by both."""
@@ -178,6 +201,7 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     assert first_tiles == saved["paired"]["cart_vs_nominal"]["tile_falls"]
     assert "tile_falls" not in pooled and "tile_falls" not in out["per_replicate"][1]["paired"]["cart_vs_nominal"]
     assert json.loads((tmp_path / "paradox_replicates.json").read_text())["pooled"].keys() == out["pooled"].keys()
+    falls_of_studies(tmp_path, first, second)
     # the study's constant 0.8 with nominal's 1.0 draws the constant-command line
     lined = bench.main([f"studies={first},{second}", "baselines=nominal,look_only", f"constants={first}",
                         f"figure={tmp_path / 'replicates.png'}"])["falls_above_line"]

@@ -176,6 +176,28 @@ def test_tile_fall_pairs_pair_the_kth_visit_to_a_surface_and_keep_lone_visits_ap
     assert "tile_falls" not in paradox.paired_against(bare, "cart", "vision_only", np.random.default_rng(0), n_boot=50)
 
 
+def test_fall_anatomy_and_same_run_on_hand_examples():
+    def trial(surfaces, alphas, fell, speeds=None):
+        row = {"fell": fell, "surface_profile": surfaces, "alpha_profile": alphas, "dh_profile": [0.0] * len(alphas)}
+        return row if speeds is None else {**row, "speed_profile": speeds}
+
+    course = ["grass/grass", "drift/drift", "grass/grass", "grass/grass", "grass/grass", "drift/drift", "drift/drift"]
+    raised = trial(course, [0.4, 0.4, 0.4, 0.8, 0.6, 0.4, 0.4], True)
+    assert paradox.fall_anatomy(raised, before=2) == {
+        "surface": "drift/drift", "visit": 1, "into": 2, "alpha": 0.4, "visit_max_alpha": 0.4,
+        "carried_max_alpha": 0.8}  # the two decisions before the second drift: 0.8 then 0.6
+    assert paradox.fall_anatomy(raised, before=1)["carried_max_alpha"] == 0.6
+    assert paradox.fall_anatomy(trial(course[:1], [1.0], True))["carried_max_alpha"] is None  # fell on the start
+    assert paradox.fall_anatomy(trial(course, raised["alpha_profile"], False)) is None
+    # the other direction of the same seed: the same run until its paradox tile, then not
+    mirror = trial([*course[:5], "grass/drift", "grass/drift"], raised["alpha_profile"], True)
+    assert not paradox.same_run(raised, mirror)
+    assert paradox.same_run(trial(course[:5], [0.4] * 5, True), trial(course[:5], [0.4] * 5, True))
+    assert not paradox.same_run(trial(course[:5], [0.4] * 5, True), trial(course[:5], [0.4] * 5, False))
+    fast, slow = trial(course[:2], [0.4] * 2, True, [0.1, 0.2]), trial(course[:2], [0.4] * 2, True, [0.1, 0.3])
+    assert not paradox.same_run(fast, slow) and paradox.same_run(fast, trial(course[:2], [0.4] * 2, True))
+
+
 def test_constant_line_is_the_lower_hull_and_falls_above_it_are_read_at_each_methods_time():
     # (time, fall rate): the middle point above the chord is no vertex, a point below it is
     assert paradox.constant_line([(30, 0.0), (10, 1.0), (20, 0.9)]).tolist() == [[10, 1.0], [30, 0.0]]

@@ -3,13 +3,14 @@ reader; CART replayed over a recorded log makes the live run's decisions; bad lo
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, SMALL, compose, last_json
+from conftest import ROOT, SMALL, compose, last_json, load_benchmark
 from omegaconf import OmegaConf
 
 from cart.config.observation_spec import scan_grid
@@ -23,6 +24,7 @@ from cart.logs import check_record
 from cart.logs import ros2_messages as ros
 from cart.logs.log_observations import base_pose, depth_points_world, scan_from_cloud, scan_from_depth
 from cart.logs.mcap_log import LogError, log_topics, read_messages
+from cart.logs.motion_trace import motion_stats, read_motion
 from cart.logs.topic_map import TopicMap
 from cart.logs.trial_log import TOPICS
 from cart.tss import build_library
@@ -248,3 +250,38 @@ def test_evaluate_and_walk_record_one_file_per_trial(tmp_path):
     refused = subprocess.run([sys.executable, "-m", "cart.sim.walk", "record=bag", f"hydra.run.dir={tmp_path / 'x'}"],
                              cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert refused.returncode != 0 and refused.stderr.strip() == "error: record='bag': allowed: none, mcap, rerun"
+
+
+def test_the_motion_trace_reads_the_trial_back(recorded, tmp_path):
+    row = recorded["mcap"]
+    trace = read_motion(Path(row["recording"]))
+    assert list(trace.surfaces) == row["surface_profile"] and trace.fell == row["fell"]
+    assert len(trace.t) == len(trace.contact) == len(trace.slip) == len(trace.roll) >= DECISIONS * TICKS
+    # each decision's mean forward speed, as the trial row has it (the row's is in the yaw frame, the
+    # trace's in the base frame: the same on a level trot up to the trunk's small pitch)
+    ends = [*trace.decision_t[1:], trace.t[-1] + 1e-9]
+    for t0, t1, speed in zip(trace.decision_t, ends, row["speed_profile"], strict=True):
+        assert motion_stats(trace, t0, t1)["forward_speed"] == pytest.approx(speed, abs=0.02)
+    visits = trace.visits()
+    assert sum(1 for s, _ in visits if s == row["surface_profile"][0]) >= 1
+    assert min(start for start, _ in visits.values()) == trace.decision_t[0]
+    whole = motion_stats(trace, trace.t[0], trace.t[-1] + 1e-9)
+    assert 0.0 <= whole["feet_down"] <= 4.0 and whole["min_height"] < trace.position[0, 2] + 0.05
+    assert motion_stats(trace, trace.t[-1] + 1.0, trace.t[-1] + 2.0) is None
+    with pytest.raises(LogError, match="no file"):
+        read_motion(tmp_path / "missing.mcap")
+
+
+def test_fall_traces_put_each_method_at_the_same_time_into_the_visit(recorded, tmp_path):
+    bench = load_benchmark("paradox_falls")
+    row = recorded["mcap"]
+    (tmp_path / "recordings").mkdir()
+    for method in ("cart", "nominal"):  # one run twice: the two methods' numbers must agree
+        shutil.copy(row["recording"], tmp_path / "recordings" / f"compare-{method}-seed5.mcap")
+    last = row["surface_profile"][-1]
+    k = sum(1 for i, s in enumerate(row["surface_profile"]) if s == last and (i == 0 or row["surface_profile"][i - 1]
+                                                                             != last)) - 1
+    traces = bench.fall_traces(tmp_path, {"cart": [{"seed": 5, "surface": last, "visit": k}], "nominal": []}, 0.4)
+    assert len(traces) == 1 and traces[0]["surface"] == last and traces[0]["fall_s_into_visit"] > 0
+    onset = traces[0]["onset"]
+    assert set(onset) == {"cart", "nominal"} and onset["cart"] == onset["nominal"] and onset["cart"]["feet_down"] >= 0

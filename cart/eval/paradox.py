@@ -208,6 +208,33 @@ def surface_visits(row: dict) -> list[tuple[str, int, bool]]:
     return out
 
 
+def fall_anatomy(row: dict, before: int = 5) -> dict | None:
+    """Where and how a trial fell (None if it did not): the "visual/physical" surface and k of its
+    last visit (as :func:`surface_visits` counts them), how many decisions into that visit the fall
+    came (1: on the first), alpha at the fall, the highest alpha over the visit, and the highest
+    over the ``before`` decisions before it (what the trial carried onto the tile; None at the start)."""
+    if not row["fell"] or not row.get("surface_profile"):
+        return None
+    surfaces, alphas = row["surface_profile"], [float(a) for a in row["alpha_profile"]]
+    surface, k, _ = surface_visits(row)[-1]
+    start = len(surfaces)
+    while start > 0 and surfaces[start - 1] == surface:
+        start -= 1
+    carried = alphas[max(0, start - before):start]
+    return {"surface": surface, "visit": k, "into": len(surfaces) - start, "alpha": alphas[-1],
+            "visit_max_alpha": max(alphas[start:]), "carried_max_alpha": max(carried) if carried else None}
+
+
+def same_run(a: dict, b: dict) -> bool:
+    """Whether two trials are one run: the same surfaces, commands (and speeds, where both carry
+    them) at every decision, and the same ending. Two courses of one seed that differ only in their
+    paradox tiles (the two directions of a paradox) replay one run until the first paradox tile, so a
+    fall before it is one event that both directions count."""
+    keys = ["surface_profile", "alpha_profile", "dh_profile"]
+    keys += ["speed_profile"] if "speed_profile" in a and "speed_profile" in b else []
+    return bool(a["fell"]) == bool(b["fell"]) and all(list(a[k]) == list(b[k]) for k in keys)
+
+
 def tile_fall_pairs(pairs: list[tuple[dict, dict]]) -> dict[str, dict]:
     """Falls of two methods' trials on the same course (``pairs``) visit by visit, per physical
     class: the k-th visit to one "visual/physical" surface of a course is the same stretch of

@@ -1,0 +1,114 @@
+"""Where and how the methods of paradox studies fell, from the studies' own files.
+
+Each study directory is the output of one ``python -m cart.experiments.snow_grass`` run (what
+``benchmarks/paradox.py`` drives). Per study and method, every fall
+(:func:`cart.eval.paradox.fall_anatomy`: the look/feel surface, decisions into the visit, the
+command at the fall, the highest alpha over the visit and over the ``before`` decisions before
+it) and the falls per surface. Across studies of the same held-out seeds (e.g. the two
+directions of one paradox, whose courses share every tile but the paradox ones), the falls that
+are one run in both (:func:`cart.eval.paradox.same_run`): events a pooled count takes twice.
+Where a study was run with ``record=mcap`` (its ``recordings/``), each fall's last ``window``
+seconds before the fall and the last 0.2 s, beside every other method's run on the same visit at
+the same time into it (``cart.logs.motion_trace``): was anything different before the fall?
+
+    python benchmarks/paradox_falls.py studies=DIR[,DIR...] [before=5] [window=2] [result=STEM]
+
+Writes benchmarks/results/STEM.json (default paradox_falls).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from command_line import rerun_command
+from evaluation_bench import check_stem, number_list, run, split_arg, write_result
+from paradox_replicates import study_rows
+
+from cart.errors import ConfigError
+from cart.eval import paradox
+from cart.logs.motion_trace import motion_stats, read_motion
+
+ONSET_S = 0.2  # the fall itself: the last stretch before the trial ends
+
+
+def fall_traces(study: Path, falls: dict[str, list[dict]], window: float) -> list[dict]:
+    """Each recorded fall: the faller's motion over the ``window`` s before the fall's last
+    ``ONSET_S`` and over that last stretch, and every other recorded method's on the same visit at
+    the same times into it (None where it had left the tile by then)."""
+    recordings = study / "recordings"
+    out = []
+    for method, rows in falls.items():
+        for fall in rows:
+            path = recordings / f"compare-{method}-seed{fall['seed']}.mcap"
+            if not path.is_file():
+                continue
+            faller = read_motion(path)
+            visit = (fall["surface"], fall["visit"])
+            entered, end = faller.visits()[visit]
+            into = end - entered
+            entry = {"method": method, "seed": fall["seed"], "surface": fall["surface"], "fall_s_into_visit": into,
+                     "before": {}, "onset": {}}
+            others = sorted(recordings.glob(f"compare-*-seed{fall['seed']}.mcap"))
+            for other in others:
+                name = other.name[len("compare-"):-len(f"-seed{fall['seed']}.mcap")]
+                trace = faller if name == method else read_motion(other)
+                visits = trace.visits()
+                if visit not in visits:
+                    continue
+                start, stop = visits[visit]
+                at = start + into  # the fall's time into the visit, on this run's clock
+                fits = at <= stop + 1e-9  # still on the tile then
+                entry["before"][name] = motion_stats(trace, at - ONSET_S - window, at - ONSET_S) if fits else None
+                entry["onset"][name] = motion_stats(trace, at - ONSET_S, at + 1e-9) if fits else None
+            out.append(entry)
+    return out
+
+
+def main(argv: list[str]) -> dict:
+    studies_arg, argv = split_arg(argv, "studies", "")
+    before_text, argv = split_arg(argv, "before", "5")
+    window_text, argv = split_arg(argv, "window", "2")
+    stem, argv = split_arg(argv, "result", "paradox_falls")
+    check_stem("result=", stem)
+    if argv:
+        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, before=, window=, result=")
+    before, window = number_list("before", before_text)[0], number_list("window", window_text)[0]
+    if before < 1 or before != int(before) or window <= 0:
+        raise ConfigError(f"before={before_text} window={window_text}: before a whole number >= 1, window > 0 (s)")
+    paths = [Path(p) for p in studies_arg.split(",") if p]
+    if not paths or len({p.resolve() for p in paths}) != len(paths):
+        raise ConfigError(f"studies={studies_arg!r}: one or more different study directories, comma-separated")
+    loaded = [study_rows(p) for p in paths]
+    for path, (_, by_method) in zip(paths, loaded, strict=True):
+        if not all("surface_profile" in r for rows in by_method.values() for r in rows):
+            raise ConfigError(f"studies: {path} has no profiles.csv row for every trial (a study of an older "
+                              f"version); rerun it")
+    studies = []
+    for path, (result, by_method) in zip(paths, loaded, strict=True):
+        falls = {m: [{"seed": r["seed"], **paradox.fall_anatomy(r, int(before))} for r in rows if r["fell"]]
+                 for m, rows in by_method.items()}
+        by_surface = {m: {s: sum(f["surface"] == s for f in fs) for s in sorted({f["surface"] for f in fs})}
+                      for m, fs in falls.items()}
+        studies.append({"dir": str(path), "terrain": result["terrain"], "trials": {m: len(r) for m, r in
+                                                                                  by_method.items()},
+                        "falls": falls, "falls_by_surface": by_surface,
+                        "traces": fall_traces(path, falls, window)})
+    shared = []
+    for i in range(len(loaded)):
+        for j in range(i + 1, len(loaded)):
+            a, b = loaded[i][1], loaded[j][1]
+            counts = {}
+            for method in sorted(a.keys() & b.keys()):
+                theirs = {r["seed"]: r for r in b[method]}
+                counts[method] = sum(1 for r in a[method] if r["fell"] and r["seed"] in theirs
+                                     and paradox.same_run(r, theirs[r["seed"]]))
+            shared.append({"studies": [i, j], "same_run_falls": counts})
+    out = {"command": rerun_command("benchmarks/paradox_falls.py",
+                                    [f"studies={studies_arg}", f"before={before_text}", f"window={window_text}",
+                                     f"result={stem}"]),
+           "before": int(before), "window_s": window, "onset_s": ONSET_S, "studies": studies, "shared_falls": shared}
+    return write_result(stem, out)
+
+
+if __name__ == "__main__":
+    run(main)
