@@ -281,7 +281,12 @@ def test_fall_traces_put_each_method_at_the_same_time_into_the_visit(recorded, t
     last = row["surface_profile"][-1]
     k = sum(1 for i, s in enumerate(row["surface_profile"]) if s == last and (i == 0 or row["surface_profile"][i - 1]
                                                                              != last)) - 1
-    traces = bench.fall_traces(tmp_path, {"cart": [{"seed": 5, "surface": last, "visit": k}], "nominal": []}, 0.4)
+    curves: list = []
+    traces = bench.fall_traces(tmp_path, {"cart": [{"seed": 5, "surface": last, "visit": k}], "nominal": []}, 0.4,
+                               curves)
+    assert len(curves) == 1 and set(curves[0][2]) == {"cart", "nominal"} and len(curves[0][2]["cart"][0]) > 0
+    bench.plot(tmp_path / "falls.png", curves)
+    assert (tmp_path / "falls.png").stat().st_size > 0
     assert len(traces) == 1 and traces[0]["surface"] == last and traces[0]["fall_s_into_visit"] > 0
     onset = traces[0]["onset"]
     assert set(onset) == {"cart", "nominal"} and onset["cart"] == onset["nominal"] and onset["cart"]["feet_down"] >= 0
