@@ -28,10 +28,17 @@ from paradox_replicates import study_rows
 
 from cart.errors import ConfigError
 from cart.eval import paradox
-from cart.logs.motion_trace import motion_stats, read_motion
+from cart.logs.motion_trace import MotionTrace, motion_stats, read_motion
 
 ONSET_S = 0.2  # the fall itself: the last stretch before the trial ends
 PLOT_S = 4.0  # the figure's stretch before each fall
+
+
+def visit_times(trace: MotionTrace) -> dict[tuple[str, int], tuple[float, float]]:
+    """(surface, k) -> the visit's entry time and its exit time (or the trace's end), s."""
+    ends = [*trace.decision_t[1:], trace.t[-1]]
+    return {(s, k): (float(trace.decision_t[i]), float(ends[j - 1]))
+            for s, k, i, j in paradox.surface_runs(list(trace.surfaces))}
 
 
 def fall_traces(study: Path, falls: dict[str, list[dict]], window: float, curves: list | None = None) -> list[dict]:
@@ -48,7 +55,7 @@ def fall_traces(study: Path, falls: dict[str, list[dict]], window: float, curves
                 continue
             faller = read_motion(path)
             visit = (fall["surface"], fall["visit"])
-            entered, end = faller.visits()[visit]
+            entered, end = visit_times(faller)[visit]
             into = end - entered
             entry = {"method": method, "seed": fall["seed"], "surface": fall["surface"], "fall_s_into_visit": into,
                      "before": {}, "onset": {}}
@@ -57,7 +64,7 @@ def fall_traces(study: Path, falls: dict[str, list[dict]], window: float, curves
             for other in others:
                 name = other.name[len("compare-"):-len(f"-seed{fall['seed']}.mcap")]
                 trace = faller if name == method else read_motion(other)
-                visits = trace.visits()
+                visits = visit_times(trace)
                 if visit not in visits:
                     continue
                 start, stop = visits[visit]

@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 
 from cart.config.observation_spec import scan_grid
 from cart.errors import ConfigError
+from cart.eval import paradox
 from cart.eval.checkpoints import load_checkpoint
 from cart.eval.closed_loop import run_trial
 from cart.eval.eval_config import course_seeds
@@ -262,9 +263,6 @@ def test_the_motion_trace_reads_the_trial_back(recorded, tmp_path):
     ends = [*trace.decision_t[1:], trace.t[-1] + 1e-9]
     for t0, t1, speed in zip(trace.decision_t, ends, row["speed_profile"], strict=True):
         assert motion_stats(trace, t0, t1)["forward_speed"] == pytest.approx(speed, abs=0.02)
-    visits = trace.visits()
-    assert sum(1 for s, _ in visits if s == row["surface_profile"][0]) >= 1
-    assert min(start for start, _ in visits.values()) == trace.decision_t[0]
     whole = motion_stats(trace, trace.t[0], trace.t[-1] + 1e-9)
     assert 0.0 <= whole["feet_down"] <= 4.0 and whole["min_height"] < trace.position[0, 2] + 0.05
     assert motion_stats(trace, trace.t[-1] + 1.0, trace.t[-1] + 2.0) is None
@@ -275,6 +273,10 @@ def test_the_motion_trace_reads_the_trial_back(recorded, tmp_path):
 def test_fall_traces_put_each_method_at_the_same_time_into_the_visit(recorded, tmp_path):
     bench = load_benchmark("paradox_falls")
     row = recorded["mcap"]
+    visits = bench.visit_times(read_motion(Path(row["recording"])))  # each visit's span, back to back
+    spans = sorted(visits.values())
+    assert len(visits) == len(paradox.surface_runs(row["surface_profile"])) and spans[0][0] > 0
+    assert all(a[1] == b[0] for a, b in zip(spans, spans[1:], strict=False)) and spans[-1][1] > spans[-1][0]
     (tmp_path / "recordings").mkdir()
     for method in ("cart", "nominal"):  # one run twice: the two methods' numbers must agree
         shutil.copy(row["recording"], tmp_path / "recordings" / f"compare-{method}-seed5.mcap")

@@ -193,19 +193,25 @@ def paired_replicates(replicates: list[tuple[list[dict], list[dict]]], rng: np.r
     return out
 
 
-def surface_visits(row: dict) -> list[tuple[str, int, bool]]:
-    """One trial's visits, in order: runs of decisions on one "visual/physical" surface, each as
-    (surface, k: how many visits to that surface came before it, whether the trial fell on it:
-    a fall ends the trial, so only its last visit can)."""
-    surfaces, seen, out, i = row["surface_profile"], Counter(), [], 0
+def surface_runs(surfaces: list[str]) -> list[tuple[str, int, int, int]]:
+    """Runs of decisions on one "visual/physical" surface, in order, each as (surface, k: how many
+    runs on that surface came before it, first decision, one past the last)."""
+    seen, out, i = Counter(), [], 0
     while i < len(surfaces):
         j = i
         while j < len(surfaces) and surfaces[j] == surfaces[i]:
             j += 1
-        out.append((surfaces[i], seen[surfaces[i]], bool(row["fell"]) and j == len(surfaces)))
+        out.append((surfaces[i], seen[surfaces[i]], i, j))
         seen[surfaces[i]] += 1
         i = j
     return out
+
+
+def surface_visits(row: dict) -> list[tuple[str, int, bool]]:
+    """One trial's visits, in order (:func:`surface_runs`), each as (surface, k, whether the trial
+    fell on it: a fall ends the trial, so only its last visit can)."""
+    n = len(row["surface_profile"])
+    return [(s, k, bool(row["fell"]) and j == n) for s, k, _, j in surface_runs(row["surface_profile"])]
 
 
 def fall_anatomy(row: dict, before: int = 5) -> dict | None:
@@ -215,13 +221,10 @@ def fall_anatomy(row: dict, before: int = 5) -> dict | None:
     over the ``before`` decisions before it (what the trial carried onto the tile; None at the start)."""
     if not row["fell"] or not row.get("surface_profile"):
         return None
-    surfaces, alphas = row["surface_profile"], [float(a) for a in row["alpha_profile"]]
-    surface, k, _ = surface_visits(row)[-1]
-    start = len(surfaces)
-    while start > 0 and surfaces[start - 1] == surface:
-        start -= 1
+    alphas = [float(a) for a in row["alpha_profile"]]
+    surface, k, start, end = surface_runs(row["surface_profile"])[-1]
     carried = alphas[max(0, start - before):start]
-    return {"surface": surface, "visit": k, "into": len(surfaces) - start, "alpha": alphas[-1],
+    return {"surface": surface, "visit": k, "into": end - start, "alpha": alphas[-1],
             "visit_max_alpha": max(alphas[start:]), "carried_max_alpha": max(carried) if carried else None}
 
 

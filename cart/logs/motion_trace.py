@@ -33,20 +33,6 @@ class MotionTrace:
     surfaces: tuple[str, ...]
     fell: bool
 
-    def visits(self) -> dict[tuple[str, int], tuple[float, float]]:
-        """(surface, k: visits to it before this one) -> (entry time, exit time or the trace's end)."""
-        out, seen, i = {}, {}, 0
-        while i < len(self.surfaces):
-            j = i
-            while j < len(self.surfaces) and self.surfaces[j] == self.surfaces[i]:
-                j += 1
-            k = seen.get(self.surfaces[i], 0)
-            seen[self.surfaces[i]] = k + 1
-            end = float(self.decision_t[j]) if j < len(self.surfaces) else float(self.t[-1])
-            out[(self.surfaces[i], k)] = (float(self.decision_t[i]), end)
-            i = j
-        return out
-
 
 def roll_pitch(wxyz: np.ndarray) -> tuple[float, float]:
     w, x, y, z = wxyz
