@@ -5,8 +5,10 @@ Each study directory is the output of one ``python -m cart.experiments.snow_gras
 (:func:`cart.eval.paradox.fall_anatomy`: the look/feel surface, decisions into the visit, the
 command at the fall, the highest alpha over the visit and over the ``before`` decisions before
 it) and the falls per surface. Across studies of the same held-out seeds (e.g. the two
-directions of one paradox, whose courses share every tile but the paradox ones), the falls that
-are one run in both (:func:`cart.eval.paradox.same_run`): events a pooled count takes twice.
+directions of one paradox, whose courses share every tile but the paradox ones, or two training
+seeds' models), the trials that are one run in both (:func:`cart.eval.paradox.same_run`), the
+falls among them (events a pooled count takes twice) and the mean share of a trial the other study
+repeats from its start (``shared_prefix``).
 Where a study was run with ``record=mcap`` (its ``recordings/``), each fall's last ``window``
 seconds before the fall and the last 0.2 s, beside every other method's run on the same visit at
 the same time into it (``cart.logs.motion_trace``): was anything different before the fall?
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 from command_line import rerun_command
 from evaluation_bench import ROOT, check_stem, number_list, run, split_arg, write_result
 from matplotlib.figure import Figure
@@ -142,12 +145,15 @@ def main(argv: list[str]) -> dict:
     for i in range(len(loaded)):
         for j in range(i + 1, len(loaded)):
             a, b = loaded[i][1], loaded[j][1]
-            counts = {}
+            runs, falls, prefix = {}, {}, {}
             for method in sorted(a.keys() & b.keys()):
                 theirs = {r["seed"]: r for r in b[method]}
-                counts[method] = sum(1 for r in a[method] if r["fell"] and r["seed"] in theirs
-                                     and paradox.same_run(r, theirs[r["seed"]]))
-            shared.append({"studies": [i, j], "same_run_falls": counts})
+                both = [(r, theirs[r["seed"]]) for r in a[method] if r["seed"] in theirs]
+                same = [r for r, o in both if paradox.same_run(r, o)]
+                runs[method], falls[method] = len(same), sum(r["fell"] for r in same)
+                prefix[method] = float(np.mean([paradox.common_prefix(r, o) / len(r["surface_profile"])
+                                                for r, o in both])) if both else None
+            shared.append({"studies": [i, j], "same_runs": runs, "same_run_falls": falls, "shared_prefix": prefix})
     out = {"command": rerun_command("benchmarks/paradox_falls.py",
                                     [f"studies={studies_arg}", f"before={before_text}", f"window={window_text}",
                                      f"result={stem}"]),

@@ -167,7 +167,9 @@ def falls_of_studies(tmp_path, first, without_profiles) -> None:
             for m in out["studies"][0]["trials"]}
     assert {m: len(f) for m, f in out["studies"][0]["falls"].items()} == fell
     assert {m: sum(c.values()) for m, c in out["studies"][0]["falls_by_surface"].items()} == fell
-    assert out["shared_falls"] == [{"studies": [0, 1], "same_run_falls": fell}]
+    trials = out["studies"][0]["trials"]
+    assert out["shared_falls"] == [{"studies": [0, 1], "same_runs": trials, "same_run_falls": fell,
+                                    "shared_prefix": {m: 1.0 for m in trials}}]
     assert out["studies"][0]["traces"] == [] and "before=3" in out["command"]
     assert (tmp_path / "paradox_falls.json").is_file()
     with pytest.raises(ConfigError, match="profiles.csv"):

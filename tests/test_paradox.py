@@ -191,7 +191,7 @@ def test_fall_anatomy_and_same_run_on_hand_examples():
     assert paradox.fall_anatomy(trial(course, raised["alpha_profile"], False)) is None
     # the other direction of the same seed: the same run until its paradox tile, then not
     mirror = trial([*course[:5], "grass/drift", "grass/drift"], raised["alpha_profile"], True)
-    assert not paradox.same_run(raised, mirror)
+    assert not paradox.same_run(raised, mirror) and paradox.common_prefix(raised, mirror) == 5
     assert paradox.same_run(trial(course[:5], [0.4] * 5, True), trial(course[:5], [0.4] * 5, True))
     assert not paradox.same_run(trial(course[:5], [0.4] * 5, True), trial(course[:5], [0.4] * 5, False))
     fast, slow = trial(course[:2], [0.4] * 2, True, [0.1, 0.2]), trial(course[:2], [0.4] * 2, True, [0.1, 0.3])

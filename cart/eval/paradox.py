@@ -228,14 +228,26 @@ def fall_anatomy(row: dict, before: int = 5) -> dict | None:
             "visit_max_alpha": max(alphas[start:]), "carried_max_alpha": max(carried) if carried else None}
 
 
-def same_run(a: dict, b: dict) -> bool:
-    """Whether two trials are one run: the same surfaces, commands (and speeds, where both carry
-    them) at every decision, and the same ending. Two courses of one seed that differ only in their
-    paradox tiles (the two directions of a paradox) replay one run until the first paradox tile, so a
-    fall before it is one event that both directions count."""
+def common_prefix(a: dict, b: dict) -> int:
+    """How many decisions two trials share from the start: the same surface and command (and
+    speed, where both carry speeds) at each."""
     keys = ["surface_profile", "alpha_profile", "dh_profile"]
     keys += ["speed_profile"] if "speed_profile" in a and "speed_profile" in b else []
-    return bool(a["fell"]) == bool(b["fell"]) and all(list(a[k]) == list(b[k]) for k in keys)
+    n = 0
+    for steps in zip(*(a[k] for k in keys), *(b[k] for k in keys), strict=False):
+        if steps[:len(keys)] != steps[len(keys):]:
+            break
+        n += 1
+    return n
+
+
+def same_run(a: dict, b: dict) -> bool:
+    """Whether two trials are one run: every decision shared (:func:`common_prefix`) and the same
+    ending. Two courses of one seed that differ only in their paradox tiles (the two directions of
+    a paradox) replay one run until the first paradox tile, so a fall before it is one event that
+    both directions count."""
+    n = len(a["surface_profile"])
+    return bool(a["fell"]) == bool(b["fell"]) and len(b["surface_profile"]) == n == common_prefix(a, b)
 
 
 def tile_fall_pairs(pairs: list[tuple[dict, dict]]) -> dict[str, dict]:
