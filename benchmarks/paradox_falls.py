@@ -156,7 +156,7 @@ def main(argv: list[str]) -> dict:
             shared.append({"studies": [i, j], "same_runs": runs, "same_run_falls": falls, "shared_prefix": prefix})
     out = {"command": rerun_command("benchmarks/paradox_falls.py",
                                     [f"studies={studies_arg}", f"before={before_text}", f"window={window_text}",
-                                     f"result={stem}"]),
+                                     f"result={stem}", *([f"figure={figure_text}"] if figure_text else [])]),
            "before": int(before), "window_s": window, "onset_s": ONSET_S, "studies": studies, "shared_falls": shared}
     if curves:
         plot(figure, curves)
