@@ -63,11 +63,11 @@ def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
                 raise ConfigError(f"studies: {study}/trials.csv line {line}: not a trial row of "
                                   f"method, {', '.join(TRIAL_COLUMNS)} ({err})") from None
             by_method.setdefault(r["method"], []).append(row)
-    attach_surfaces(study, by_method)
+    attach_profiles(study, by_method)
     return result, by_method
 
 
-def attach_surfaces(study: Path, by_method: dict[str, list[dict]]) -> None:
+def attach_profiles(study: Path, by_method: dict[str, list[dict]]) -> None:
     """Each trial row's ground and command per decision (``surface_profile``, ``alpha_profile``,
     ``dh_profile``, and ``speed_profile`` where the file has speeds) from the study's profiles.csv, so
     the pooled comparison pairs falls tile by tile too (``tile_falls``); a study without one (or a
