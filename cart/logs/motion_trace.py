@@ -10,9 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from cart.logs.mcap_log import read_messages
-from cart.logs.ros2_messages import quat_to_matrix, quat_wxyz
+from cart.logs.ros2_messages import quat_wxyz
 from cart.logs.trial_log import TOPICS
-from cart.sim.measurements import rpy_from_matrix
 
 _WANTED = {k: TOPICS[k] for k in ("odometry", "foot_contacts", "surface", "decision_cost")}
 
@@ -35,14 +34,20 @@ class MotionTrace:
     fell: bool
 
 
+def roll_pitch(wxyz: np.ndarray) -> tuple[float, float]:
+    """Roll and pitch (rad) of a unit quaternion, in the ZYX convention of the live trial's own
+    (``cart.sim.measurements.base_rpy``, which the logs layer may not import)."""
+    w, x, y, z = wxyz
+    return (float(np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))),
+            float(np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))))
+
+
 def read_motion(path: Path) -> MotionTrace:
     """The trace of one recorded trial (one-line :class:`cart.logs.mcap_log.LogError` for a file that
     is missing, unreadable or lacks a topic)."""
     m = read_messages(Path(path), _WANTED, optional=("decision_cost",))
     odom = [o for _, o in m["odometry"]]
-    # the convention of the live trial's own roll and pitch (cart.sim.measurements)
-    angles = np.array([rpy_from_matrix(quat_to_matrix(quat_wxyz(o.pose.pose.orientation)).ravel())[:2]
-                       for o in odom]).reshape(-1, 2)
+    angles = np.array([roll_pitch(quat_wxyz(o.pose.pose.orientation)) for o in odom]).reshape(-1, 2)
     feet = [f for _, f in m["foot_contacts"]]
     return MotionTrace(
         t=np.array([t for t, _ in m["odometry"]], dtype=np.float64) * 1e-9,

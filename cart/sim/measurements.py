@@ -14,14 +14,10 @@ import numpy as np
 from cart.sim.robot import RobotLayout
 
 
-def rpy_from_matrix(r: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (rad, ZYX convention) of a rotation matrix given row-major as 9 numbers."""
-    return np.array([math.atan2(r[7], r[8]), -math.asin(max(-1.0, min(1.0, r[6]))), math.atan2(r[3], r[0])])
-
-
 def base_rpy(data: mujoco.MjData, layout: RobotLayout) -> np.ndarray:
     """Roll, pitch, yaw (rad, ZYX convention) of the trunk."""
-    return rpy_from_matrix(data.xmat[layout.trunk_body])
+    r = data.xmat[layout.trunk_body]
+    return np.array([math.atan2(r[7], r[8]), -math.asin(max(-1.0, min(1.0, r[6]))), math.atan2(r[3], r[0])])
 
 
 def base_angular_velocity(data: mujoco.MjData, layout: RobotLayout) -> np.ndarray:
