@@ -10,11 +10,17 @@ each baseline as the study's ``paired`` has it (``cart.eval.paradox.paired_repli
 resampled with all their replicates' pairs).
 
     python benchmarks/paradox_replicates.py studies=DIR,DIR[,...] [method=cart]
-        [baselines=vision_only,look_only,nominal] [constants=DIR,DIR,...] [result=STEM] [figure=PNG]
+        [baselines=vision_only,look_only,nominal] [shared=DIR,...] [constants=DIR,DIR,...] [result=STEM]
+        [figure=PNG]
 
 Writes benchmarks/results/STEM.json (default paradox_replicates) and a chart of each method's falls
 against its mean trial time, one point per replicate (docs/STEM.png unless ``figure=`` names another
 file): where each model sits between caution and speed.
+
+``shared`` names studies of such seed-independent commands alone (e.g. ``study.methods=[look_only]``
+on the same held-out courses, driven after the replicates' studies): their methods join the
+baselines, one run for every replicate. A learned method (cart, vision_only, blind) or a method a
+replicate's study holds too is refused there: which rows would count is then ambiguous.
 
 ``constants`` names studies of one constant command each (``study.methods=[conservative]`` with
 ``eval.conservative_alpha=A``) on the same courses. With nominal (the constant 1.0) they draw the
@@ -40,6 +46,7 @@ from cart.eval import paradox
 from cart.experiments.snow_grass import TRIAL_COLUMNS
 
 BASELINES = "vision_only,look_only,nominal"
+LEARNED = ("cart", "vision_only", "blind")  # methods whose rows depend on a training seed
 
 
 def study_rows(study: Path) -> tuple[dict, dict[str, list[dict]]]:
@@ -110,6 +117,32 @@ def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,
                       f"allowed: in every study (one per replicate) or in exactly one (the same for all)")
 
 
+def add_shared(shared_arg: str, terrain: str, courses: list[int], rows: list[dict[str, list[dict]]],
+               method: str) -> list[str]:
+    """The ``shared`` studies' methods, added to the first replicate's rows (so each is a baseline
+    exactly one directory holds, the same for every replicate); the studies added."""
+    added = []
+    for path in [Path(p) for p in shared_arg.split(",") if p]:
+        result, by_method = study_rows(path)
+        if result["terrain"] != terrain:
+            raise ConfigError(f"shared: {path} drove {result['terrain']}, the studies {terrain}; "
+                              f"one course per pooling")
+        for name, trials in by_method.items():
+            if name == method or name in LEARNED:
+                raise ConfigError(f"shared: {path} holds {name}, a learned method whose rows depend on the training "
+                                  f"seed; allowed there: seed-independent commands (nominal, look_only, conservative, "
+                                  f"oracle), a learned model's rows go in studies=")
+            if any(name in by for by in rows):
+                raise ConfigError(f"shared: {path} holds {name}, which a study in studies= (or another shared study) "
+                                  f"holds too; give each method's rows once")
+            if sorted(r["seed"] for r in trials) != courses:
+                raise ConfigError(f"shared: {path} drove other courses than the studies ({name}); use the same "
+                                  f"study.compare_trials and eval split")
+            rows[0][name] = trials
+        added.append(str(path))
+    return added
+
+
 def plot(path: Path, rows: list[dict[str, list[dict]]], methods: list[str], shared: list[str], title: str,
          line: dict | None = None) -> None:
     """Falls (of the courses) against mean trial time per method, one marker per replicate, and the
@@ -173,14 +206,15 @@ def main(argv: list[str]) -> dict:
     studies_arg, argv = split_arg(argv, "studies", "")
     method, argv = split_arg(argv, "method", "cart")
     baselines_arg, argv = split_arg(argv, "baselines", BASELINES)
+    shared_arg, argv = split_arg(argv, "shared", "")
     constants_arg, argv = split_arg(argv, "constants", "")
     stem, argv = split_arg(argv, "result", "paradox_replicates")
     check_stem("result=", stem)
     figure_text, argv = split_arg(argv, "figure", "")
     figure = Path(figure_text) if figure_text else ROOT / "docs" / f"{stem}.png"
     if argv:
-        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, constants=, result=, "
-                          "figure=")
+        raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, shared=, constants=, "
+                          "result=, figure=")
     paths = [Path(p) for p in studies_arg.split(",") if p]
     if len(paths) < 2 or len({p.resolve() for p in paths}) != len(paths):
         raise ConfigError(f"studies={studies_arg!r}: two or more different study directories, comma-separated")
@@ -198,6 +232,8 @@ def main(argv: list[str]) -> dict:
     if any(c != courses[0] for c in courses):
         raise ConfigError("studies: their held-out courses differ (trials.csv seeds); pool studies of the same "
                           "study.compare_trials and eval split")
+    terrain = next(iter(terrains))
+    shared_studies = add_shared(shared_arg, terrain, courses[0], rows, method) if shared_arg else []
     baselines = [b for b in baselines_arg.split(",") if b and any(b in by_method for by_method in rows)]
     if not baselines:
         raise ConfigError(f"baselines={baselines_arg}: none is in any study's trials.csv")
@@ -213,16 +249,17 @@ def main(argv: list[str]) -> dict:
     for b in baselines:
         pooled[f"{method}_vs_{b}"] = paradox.paired_replicates(
             [(by_method[method], theirs) for by_method, theirs in zip(rows, against[b], strict=True)], rng)
-    terrain = terrains.pop()
     line = constant_line_block(constants_arg, terrain, courses[0], rows, method, baselines, shared) \
         if constants_arg else None
     plot(figure, rows, [method, *baselines], shared, terrain, line)
     out = {"command": rerun_command(__file__, [f"studies={studies_arg}",
                                   f"method={method}", f"baselines={baselines_arg}",
+                                  *([f"shared={shared_arg}"] if shared_arg else []),
                                   *([f"constants={constants_arg}"] if constants_arg else []), f"result={stem}",
                                   *([f"figure={figure_text}"] if figure_text else [])]),
            "terrain": terrain, "method": method, "replicates": len(paths), "courses": len(courses[0]),
-           "shared_baselines": shared, "pooled": pooled, "per_replicate": per_replicate,
+           "shared_baselines": shared, "shared_studies": shared_studies, "pooled": pooled,
+           "per_replicate": per_replicate,
            **({"falls_above_line": line} if line else {}),
            "figure": str(figure.relative_to(ROOT)) if figure.is_relative_to(ROOT) else str(figure)}
     return write_result(stem, out)

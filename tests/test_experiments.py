@@ -178,6 +178,28 @@ def falls_of_studies(tmp_path, first, without_profiles) -> None:
         bench.main([f"studies={first}", "before=0"])
 
 
+def shared_baselines(bench, tmp_path, first, second, saved: dict) -> None:
+    """``shared=``: a study of the seed-independent commands alone joins two replicates that lack them,
+    one run for both; a learned method or a method a replicate holds too is refused there."""
+    third, looks = tmp_path / "replicate3", tmp_path / "looks"
+    for path, keep in ((third, ("method,", "cart,")), (looks, ("method,", "nominal,", "look_only,"))):
+        path.mkdir()
+        (path / "result.json").write_text((first / "result.json").read_text())
+        (path / "trials.csv").write_text("\n".join(x for x in (first / "trials.csv").read_text().splitlines()
+                                                   if x.startswith(keep)))
+    out = bench.main([f"studies={second},{third}", f"shared={looks}", "baselines=nominal,look_only",
+                      f"figure={tmp_path / 'replicates.png'}"])
+    assert out["shared_baselines"] == ["nominal", "look_only"] and out["shared_studies"] == [str(looks)]
+    assert f"shared={looks}" in out["command"]
+    for b in ("nominal", "look_only"):
+        assert out["pooled"][f"cart_vs_{b}"]["falls"] == [2 * f for f in saved["paired"][f"cart_vs_{b}"]["falls"]]
+    for bad, key in ((first, "holds cart, a learned method"), (second, "holds cart")):
+        with pytest.raises(ConfigError, match=f"shared: .*{key}"):
+            bench.main([f"studies={second},{third}", f"shared={bad}"])
+    with pytest.raises(ConfigError, match="shared: .* holds nominal, which a study in studies="):
+        bench.main([f"studies={first},{third}", f"shared={looks}"])
+
+
 def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     """benchmarks/paradox_replicates.py on the study's directory and a second replicate of it whose
     nominal, look_only and constant rows are gone: the first two are then the first study's, shared by both."""
@@ -204,6 +226,7 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
     assert "tile_falls" not in pooled and "tile_falls" not in out["per_replicate"][1]["paired"]["cart_vs_nominal"]
     assert json.loads((tmp_path / "paradox_replicates.json").read_text())["pooled"].keys() == out["pooled"].keys()
     falls_of_studies(tmp_path, first, second)
+    shared_baselines(bench, tmp_path, first, second, saved)
     # the study's constant 0.8 with nominal's 1.0 draws the constant-command line
     lined = bench.main([f"studies={first},{second}", "baselines=nominal,look_only", f"constants={first}",
                         f"figure={tmp_path / 'replicates.png'}"])["falls_above_line"]
