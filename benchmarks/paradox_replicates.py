@@ -19,7 +19,8 @@ file): where each model sits between caution and speed.
 
 ``shared`` names studies of such seed-independent commands alone (e.g. ``study.methods=[look_only]``
 on the same held-out courses, driven after the replicates' studies): their methods join the
-baselines, one run for every replicate. A learned method (cart, vision_only, blind) or a method a
+baselines, one run for every replicate; with ``shared``, one study in ``studies`` is enough (one
+model pair against commands driven apart). A learned method (cart, vision_only, blind) or a method a
 replicate's study holds too is refused there: which rows would count is then ambiguous.
 
 ``constants`` names studies of one constant command each (``study.methods=[conservative]`` with
@@ -216,8 +217,10 @@ def main(argv: list[str]) -> dict:
         raise ConfigError(f"{argv[0]}: unknown argument; allowed: studies=, method=, baselines=, shared=, constants=, "
                           "result=, figure=")
     paths = [Path(p) for p in studies_arg.split(",") if p]
-    if len(paths) < 2 or len({p.resolve() for p in paths}) != len(paths):
-        raise ConfigError(f"studies={studies_arg!r}: two or more different study directories, comma-separated")
+    least = 1 if shared_arg else 2  # one replicate is worth pooling only against studies driven apart
+    if len(paths) < least or len({p.resolve() for p in paths}) != len(paths):
+        raise ConfigError(f"studies={studies_arg!r}: two or more different study directories, comma-separated "
+                          f"(one with shared=)")
     loaded = [study_rows(p) for p in paths]
     results, rows = [r for r, _ in loaded], [m for _, m in loaded]
     terrains = {r["terrain"] for r in results}

@@ -198,6 +198,11 @@ def shared_baselines(bench, tmp_path, first, second, saved: dict) -> None:
             bench.main([f"studies={second},{third}", f"shared={bad}"])
     with pytest.raises(ConfigError, match="shared: .* holds nominal, which a study in studies="):
         bench.main([f"studies={first},{third}", f"shared={looks}"])
+    alone = bench.main([f"studies={third}", f"shared={looks}", "baselines=look_only", f"figure={tmp_path / 'one.png'}"])
+    assert alone["replicates"] == 1 and alone["pooled"]["cart_vs_look_only"]["falls"] == \
+        saved["paired"]["cart_vs_look_only"]["falls"]
+    with pytest.raises(ConfigError, match="one with shared="):
+        bench.main([f"studies={third}"])
 
 
 def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
