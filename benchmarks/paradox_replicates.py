@@ -119,10 +119,10 @@ def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,
 
 
 def add_shared(shared_arg: str, terrain: str, courses: list[int], rows: list[dict[str, list[dict]]],
-               method: str) -> list[str]:
+               method: str) -> tuple[list[str], set[str]]:
     """The ``shared`` studies' methods, added to the first replicate's rows (so each is a baseline
-    exactly one directory holds, the same for every replicate); the studies added."""
-    added = []
+    exactly one directory holds, the same for every replicate); the studies and the methods added."""
+    added, names = [], set()
     for path in [Path(p) for p in shared_arg.split(",") if p]:
         result, by_method = study_rows(path)
         if result["terrain"] != terrain:
@@ -140,8 +140,9 @@ def add_shared(shared_arg: str, terrain: str, courses: list[int], rows: list[dic
                 raise ConfigError(f"shared: {path} drove other courses than the studies ({name}); use the same "
                                   f"study.compare_trials and eval split")
             rows[0][name] = trials
+            names.add(name)
         added.append(str(path))
-    return added
+    return added, names
 
 
 def plot(path: Path, rows: list[dict[str, list[dict]]], methods: list[str], shared: list[str], title: str,
@@ -236,12 +237,15 @@ def main(argv: list[str]) -> dict:
         raise ConfigError("studies: their held-out courses differ (trials.csv seeds); pool studies of the same "
                           "study.compare_trials and eval split")
     terrain = next(iter(terrains))
-    shared_studies = add_shared(shared_arg, terrain, courses[0], rows, method) if shared_arg else []
+    shared_studies, shared_methods = add_shared(shared_arg, terrain, courses[0], rows, method) if shared_arg \
+        else ([], set())
     baselines = [b for b in baselines_arg.split(",") if b and any(b in by_method for by_method in rows)]
     if not baselines:
         raise ConfigError(f"baselines={baselines_arg}: none is in any study's trials.csv")
     found = {b: baseline_rows(rows, b, paths) for b in baselines}
-    against, shared = {b: r for b, (r, _) in found.items()}, [b for b, (_, one) in found.items() if one]
+    # with one study every baseline is "in every study"; a shared study's methods are shared all the same
+    against = {b: r for b, (r, _) in found.items()}
+    shared = [b for b, (_, one) in found.items() if one or b in shared_methods]
     per_replicate = []
     for i, (path, by_method) in enumerate(zip(paths, rows, strict=True)):
         rng = np.random.default_rng(0)  # as the study's own draws: a replicate's line repeats its study's paired

@@ -201,6 +201,7 @@ def shared_baselines(bench, tmp_path, first, second, saved: dict) -> None:
     alone = bench.main([f"studies={third}", f"shared={looks}", "baselines=look_only", f"figure={tmp_path / 'one.png'}"])
     assert alone["replicates"] == 1 and alone["pooled"]["cart_vs_look_only"]["falls"] == \
         saved["paired"]["cart_vs_look_only"]["falls"]
+    assert alone["shared_baselines"] == ["look_only"]  # driven apart, though one study holds it now
     with pytest.raises(ConfigError, match="one with shared="):
         bench.main([f"studies={third}"])
 
