@@ -104,11 +104,14 @@ def attach_profiles(study: Path, by_method: dict[str, list[dict]]) -> None:
                 del row["speed_profile"]
 
 
-def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str,
-                  paths: list[Path]) -> tuple[list[list[dict]], bool]:
+def baseline_rows(studies: list[dict[str, list[dict]]], baseline: str, paths: list[Path],
+                  driven_apart: set[str]) -> tuple[list[list[dict]], bool]:
     """The baseline's rows to pair with each replicate (its own, or the one directory's that holds
-    them), and whether they are that one directory's, shared by every replicate."""
+    them), and whether they are that one directory's, shared by every replicate (always so for a
+    ``shared`` study's method, in ``driven_apart``, even where one study is all there is)."""
     holders = [rows[baseline] for rows in studies if baseline in rows]
+    if baseline in driven_apart:
+        return holders * len(studies), True
     if len(holders) == len(studies):
         return holders, False
     if len(holders) == 1:
@@ -242,10 +245,8 @@ def main(argv: list[str]) -> dict:
     baselines = [b for b in baselines_arg.split(",") if b and any(b in by_method for by_method in rows)]
     if not baselines:
         raise ConfigError(f"baselines={baselines_arg}: none is in any study's trials.csv")
-    found = {b: baseline_rows(rows, b, paths) for b in baselines}
-    # with one study every baseline is "in every study"; a shared study's methods are shared all the same
-    against = {b: r for b, (r, _) in found.items()}
-    shared = [b for b, (_, one) in found.items() if one or b in shared_methods]
+    found = {b: baseline_rows(rows, b, paths, shared_methods) for b in baselines}
+    against, shared = {b: r for b, (r, _) in found.items()}, [b for b, (_, one) in found.items() if one]
     per_replicate = []
     for i, (path, by_method) in enumerate(zip(paths, rows, strict=True)):
         rng = np.random.default_rng(0)  # as the study's own draws: a replicate's line repeats its study's paired
