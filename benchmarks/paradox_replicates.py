@@ -240,8 +240,7 @@ def main(argv: list[str]) -> dict:
         raise ConfigError("studies: their held-out courses differ (trials.csv seeds); pool studies of the same "
                           "study.compare_trials and eval split")
     terrain = next(iter(terrains))
-    shared_studies, shared_methods = add_shared(shared_arg, terrain, courses[0], rows, method) if shared_arg \
-        else ([], set())
+    shared_studies, shared_methods = add_shared(shared_arg, terrain, courses[0], rows, method)
     baselines = [b for b in baselines_arg.split(",") if b and any(b in by_method for by_method in rows)]
     if not baselines:
         raise ConfigError(f"baselines={baselines_arg}: none is in any study's trials.csv")
