@@ -7,7 +7,8 @@ where every directory holds it (a learned twin trained with the same seed). A ba
 directory holds is taken as the same for every replicate: a command that does not depend on the
 training seed (nominal, look_only), driven once. Per replicate and pooled, ``method`` against
 each baseline as the study's ``paired`` has it (``cart.eval.paradox.paired_replicates``: courses
-resampled with all their replicates' pairs).
+resampled with all their replicates' pairs; the falls tested pair by pair, ``fall_pairs``, and
+course by course, ``fall_courses``, where a course whose replicates share a baseline's run counts once).
 
     python benchmarks/paradox_replicates.py studies=DIR,DIR[,...] [method=cart]
         [baselines=vision_only,look_only,nominal] [shared=DIR,...] [constants=DIR,DIR,...] [result=STEM]

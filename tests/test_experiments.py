@@ -193,6 +193,9 @@ def shared_baselines(bench, tmp_path, first, second, saved: dict) -> None:
     assert f"shared={looks}" in out["command"]
     for b in ("nominal", "look_only"):
         assert out["pooled"][f"cart_vs_{b}"]["falls"] == [2 * f for f in saved["paired"][f"cart_vs_{b}"]["falls"]]
+        # two copies of one replicate against one shared run: the course test counts each course once
+        one, courses = saved["paired"][f"cart_vs_{b}"]["fall_pairs"], out["pooled"][f"cart_vs_{b}"]["fall_courses"]
+        assert (courses["fewer"], courses["more"], courses["sign_p"]) == (one["only_b"], one["only_a"], one["sign_p"])
     for bad, key in ((first, "holds cart, a learned method"), (second, "holds cart")):
         with pytest.raises(ConfigError, match=f"shared: .*{key}"):
             bench.main([f"studies={second},{third}", f"shared={bad}"])

@@ -146,11 +146,31 @@ def test_paired_replicates_pools_seeds_and_shares_a_seed_free_baseline():
     assert (out["replicates"], out["courses"], out["time_courses"]) == (2, 4, 2)  # course 2 crossed by all
     assert out["time_ratio"] == pytest.approx((20 + 40) / (10 + 10))
     assert out["falls"] == [1, 2] and out["fall_pairs"] == {"both": 1, "only_a": 0, "only_b": 1, "sign_p": 1.0}
+    # course 1: 1 fall of cart's against nominal's 2 (its one run, once per replicate); course 2: none
+    assert out["fall_courses"] == {"fewer": 1, "more": 0, "tied": 1, "sign_p": 1.0}
+    assert out["fall_ratio"] == pytest.approx(0.5)
+    lo, hi = out["fall_ratio_ci95"]
+    assert lo <= 0.5 <= hi
     # one replicate is the study's own paired_against
     one = paradox.paired_replicates([(seed0, nominal)], np.random.default_rng(0), n_boot=200)
     alone = paradox.paired_against({"cart": seed0, "nominal": nominal}, "cart", "nominal",
                                    np.random.default_rng(0), n_boot=200)
     assert one == alone and one["replicates"] == 1
+
+
+def test_course_fall_signs_count_a_course_once_however_many_replicates_pair_on_it():
+    nan = float("nan")
+    # [course, replicate]: a shared baseline fell on courses 0-2, the method on none of them in
+    # either replicate: 6 discordant pairs, but 3 courses
+    a = np.array([[0, 0], [0, 0], [0, 0], [1, 0], [1, 1], [0, nan]], dtype=float)
+    b = np.array([[1, 1], [1, 1], [1, 1], [0, 0], [1, 1], [1, 0]], dtype=float)
+    out = paradox.course_fall_signs(a, b)
+    assert out == {"fewer": 4, "more": 1, "tied": 1, "sign_p": pytest.approx(paradox.sign_test(4, 1))}
+    pairs = paradox.fall_discordance([bool(x) for x in a[np.isfinite(a)]], [bool(x) for x in b[np.isfinite(a)]])
+    assert pairs["only_b"] == 7 and pairs["sign_p"] < out["sign_p"]  # the pairs' test counts shared courses again
+    assert paradox.sign_test(4, 1) == pytest.approx(2 * (1 + 5) / 2 ** 5)
+    one = paradox.course_fall_signs(a[:, :1], b[:, :1])  # one replicate: McNemar's exact test
+    assert one["sign_p"] == paradox.fall_discordance(list(a[:, 0] > 0), list(b[:, 0] > 0))["sign_p"]
 
 
 def test_tile_fall_pairs_pair_the_kth_visit_to_a_surface_and_keep_lone_visits_apart():

@@ -162,8 +162,10 @@ def paired_replicates(replicates: list[tuple[list[dict], list[dict]]], rng: np.r
     """:func:`paired_against` pooled over replicates: each a (method rows, baseline rows) pair on the
     same courses, e.g. a method trained with another seed (a baseline that does not depend on the seed
     may be the same rows in every replicate). ``courses`` counts the (replicate, course) pairs; the
-    bootstrap resamples courses with all their replicates' pairs (:func:`clustered_bootstrap`). The
-    sign test on the falls takes the pairs as independent, which pairs sharing a course are not quite."""
+    bootstrap resamples courses with all their replicates' pairs (:func:`clustered_bootstrap`).
+    ``fall_pairs``' sign test takes the pairs as independent, which pairs sharing a course (or a shared
+    baseline's one run) are not; ``fall_courses`` tests course by course instead
+    (:func:`course_fall_signs`), and ``fall_ratio`` (falls over the baseline's) has a CI resampling courses."""
     per = [({int(r["seed"]): r for r in mine}, {int(r["seed"]): r for r in theirs}) for mine, theirs in replicates]
     courses = sorted(set().union(*(set(mine) & set(theirs) for mine, theirs in per)))
     both = [(mine[c], theirs[c]) if c in mine and c in theirs else None for c in courses for mine, theirs in per]
@@ -188,6 +190,11 @@ def paired_replicates(replicates: list[tuple[list[dict], list[dict]]], rng: np.r
     mine_fell, theirs_fell = [bool(m["fell"]) for m, _ in pairs], [bool(t["fell"]) for _, t in pairs]
     out["falls"] = [sum(mine_fell), sum(theirs_fell)]
     out["fall_pairs"] = fall_discordance(mine_fell, theirs_fell)
+    a, b = grid(lambda r: float(bool(r["fell"])), False)
+    # a child generator: the draws above, and the next baseline's from ``rng``, stay as they were
+    value, lo, hi = clustered_bootstrap(a, b, mean_ratio, rng.spawn(1)[0], n_boot)
+    out["fall_ratio"], out["fall_ratio_ci95"] = value, [lo, hi]
+    out["fall_courses"] = course_fall_signs(a, b)
     if pairs and all("surface_profile" in r for p in pairs for r in p):
         out["tile_falls"] = tile_fall_pairs(pairs)
     return out
@@ -357,9 +364,29 @@ def fall_discordance(a: list[bool], b: list[bool]) -> dict:
     both = sum(x and y for x, y in zip(a, b, strict=True))
     only_a = sum(x and not y for x, y in zip(a, b, strict=True))
     only_b = sum(y and not x for x, y in zip(a, b, strict=True))
-    n = only_a + only_b
-    tail = sum(comb(n, i) for i in range(min(only_a, only_b) + 1)) / 2 ** n if n else 0.5
-    return {"both": both, "only_a": only_a, "only_b": only_b, "sign_p": min(1.0, 2 * tail)}
+    return {"both": both, "only_a": only_a, "only_b": only_b, "sign_p": sign_test(only_a, only_b)}
+
+
+def sign_test(k: int, m: int) -> float:
+    """Exact two-sided sign test: the chance of a k-to-m split of k + m discordant units, or a more
+    uneven one, if each were as likely to go either way."""
+    n = k + m
+    tail = sum(comb(n, i) for i in range(min(k, m) + 1)) / 2 ** n if n else 0.5
+    return min(1.0, 2 * tail)
+
+
+def course_fall_signs(a: np.ndarray, b: np.ndarray) -> dict:
+    """The falls test with the course as the unit: ``a`` and ``b`` are [course, replicate] falls
+    (1 or 0; NaN: no pair there). A course counts as ``fewer`` where its pairs add up to fewer falls
+    of ``a`` than of ``b``, ``more`` where to more, ``tied`` where to as many; the sign test weighs
+    fewer against more. Pairs that share a course, or a shared baseline's one run, make one unit,
+    not several. With one replicate this is :func:`fall_discordance`'s test."""
+    keep = np.isfinite(a) & np.isfinite(b)
+    net = np.where(keep, a, 0.0).sum(axis=1) - np.where(keep, b, 0.0).sum(axis=1)
+    used = keep.any(axis=1)
+    fewer, more = int(np.sum(used & (net < 0))), int(np.sum(used & (net > 0)))
+    return {"fewer": fewer, "more": more, "tied": int(used.sum()) - fewer - more,
+            "sign_p": sign_test(fewer, more)}
 
 
 def constant_commands(sequences: np.ndarray) -> dict[Command, int]:
