@@ -24,7 +24,8 @@ grass_powder, grass's look over deep powder snow for experiment=go2_powder, and 
 powder's look over grass; grass_drift and drift_grass, the same over snowdrifts for experiment=go2_drift).
 ``look_table=STEM`` sets look_only's ``eval.look_commands`` from an earlier result file: each
 natural surface's (look = feel) best command in expected cost there (``oracle_best_commands``), e.g.
-a run of the oracle on validation courses.
+a run of the oracle on validation courses. With one course, ``hydra.run.dir=DIR`` names its study's
+directory; the same command again resumes its comparison there (``comparison/trials.jsonl``).
 """
 
 from __future__ import annotations
@@ -128,6 +129,10 @@ def main(argv: list[str]) -> dict:
     unknown = [c for c in courses.split(",") if c not in DIRECTIONS]
     if unknown:
         raise ConfigError(f"courses: {unknown[0]!r} is not a paradox course; allowed: {', '.join(DIRECTIONS)}")
+    if "," in courses and any(o.startswith("hydra.run.dir=") for o in overrides):
+        # each course's study keeps its comparison trials in its run directory, and refuses another course's
+        raise ConfigError(f"hydra.run.dir: one directory per course; with courses={courses} leave it out (each "
+                          "course gets its own) or run one course per call")
     directions = {}
     with tempfile.TemporaryDirectory() as tmp:
         for terrain in courses.split(","):

@@ -76,13 +76,13 @@ def test_blind_phase_compares_runs_and_embeddings(tmp_path, trained_checkpoint):
 
 def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypatch, trained_checkpoint):
     course = ["terrain.start_length=0.6", "terrain.tile_length_range=[1.0,1.0]", "terrain.num_tiles=3"]
-    out = last_json(study("snow_grass", tmp_path, f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
-                          "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
-                          "study.compare_trials=1", "study.compare_courses=[4002003]",  # one chosen course
-                          f"study.results_json={tmp_path / 'paradox.json'}", "eval.hold=true", "eval.margin=10.0",
-                          "eval.conservative_alpha=0.8",
-                          "study.methods=[nominal,cart,oracle,look_only,conservative]",
-                          "eval.look_commands={snow:[0.6,0.0],grass:[1.2,0.0]}"))
+    command = [f"ckpt={trained_checkpoint}", *course, "study.calibration_runs=1",
+               "study.calibration_decisions=8", "study.traversals=1", "study.traversal_decisions=16",
+               "study.compare_trials=1", "study.compare_courses=[4002003]",  # one chosen course
+               f"study.results_json={tmp_path / 'paradox.json'}", "eval.hold=true", "eval.margin=10.0",
+               "eval.conservative_alpha=0.8", "study.methods=[nominal,cart,oracle,look_only,conservative]",
+               "eval.look_commands={snow:[0.6,0.0],grass:[1.2,0.0]}"]
+    out = last_json(study("snow_grass", tmp_path, *command))
     saved = json.loads((tmp_path / "paradox.json").read_text())
     # the eval's selection rule reaches the study's CART: a margin no predicted gain can clear, held
     # from the nominal command, keeps it on (1.0, 0.0) in the traversals and the comparison alike
@@ -133,6 +133,23 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     assert {(float(r["alpha"]), float(r["dh"])) for r in profiles if r["method"] == "cart"} == {(1.0, 0.0)}
     assert saved["paradox_visits"] >= 1 and set(saved["natural_commands"]) <= {"snow", "grass", "concrete"}
     assert (tmp_path / "out" / "command_profiles.png").stat().st_size > 0
+    # the comparison's trials are kept as they finish: a rerun into the same directory drives only
+    # the missing ones (cart's, dropped here, comes back the same) and reads the others as stored
+    record = tmp_path / "out" / "comparison" / "trials.jsonl"
+    entries = [json.loads(line) for line in record.read_text().splitlines()]
+    assert sorted(e["row"]["method"] for e in entries) == sorted(saved["methods"])
+    first_cart = next(e["row"] for e in entries if e["row"]["method"] == "cart")
+    kept = [e for e in entries if e["row"]["method"] != "cart"]
+    next(e for e in kept if e["row"]["method"] == "nominal")["row"]["time"] = 999.0  # a value no trial gives
+    record.write_text("".join(json.dumps(e) + "\n" for e in kept))
+    again = last_json(study("snow_grass", tmp_path, *command))
+    entries = [json.loads(line) for line in record.read_text().splitlines()]
+    assert len(entries) == 5 and again["methods"]["nominal"]["time"] == 999.0
+    assert next(e["row"] for e in entries if e["row"]["method"] == "cart") == first_cart
+    assert again["methods"]["cart"] == saved["methods"]["cart"]
+    other = study("snow_grass", tmp_path, *command, "difficulty=0.2")  # another comparison: refused, untouched
+    assert other.returncode != 0 and "comparison" in other.stderr and "Traceback" not in other.stderr
+    assert len(record.read_text().splitlines()) == 5
     for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),
                      (["study.methods=[teleport]"], "study.methods"),
                      (["study.methods=[cart,look_only]"], "eval.look_commands")):

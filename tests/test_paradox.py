@@ -430,6 +430,9 @@ def test_paradox_benchmark_refuses_a_result_path_or_an_unknown_course_in_one_lin
     run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paradox.py"), "courses=grass_ice,rough"],
                          capture_output=True, text=True, cwd=ROOT)
     assert run.returncode != 0 and "error: courses: 'rough' is not a paradox course" in run.stderr
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paradox.py"), "courses=grass_ice,snow_grass",
+                          "hydra.run.dir=/nonexistent/study"], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode != 0 and "error: hydra.run.dir: one directory per course" in run.stderr
 
 
 def test_constant_commands_benchmark_refuses_a_malformed_scenario_in_one_line():

@@ -9,7 +9,9 @@ Each finished trial is appended to the directory's record at once
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
@@ -67,19 +69,26 @@ def run_trials(cfg: DictConfig, out_dir: Path, progress: bool = True) -> list[di
     check_directory(cfg, out_dir)
     keys = [TrialKey(t, d, m, i) for t, d in scenarios(cfg) for m in cfg.eval.methods
             for i in range(int(cfg.eval.trials))]
+    return resume_trials(cfg, out_dir, keys, _run_task, lambda key: (cfg, key, out_dir), int(cfg.eval.workers),
+                         progress)
+
+
+def resume_trials(cfg: DictConfig, out_dir: Path, keys: list[TrialKey],
+                  task: Callable[[Any], tuple[TrialKey, dict]], task_args: Callable[[TrialKey], Any],
+                  workers: int, progress: bool = True, desc: str = "evaluating") -> list[dict]:
+    """The rows of ``keys`` in their order: those ``out_dir`` holds for this config (and these
+    checkpoints) read back, the others run by ``task(task_args(key))`` (picklable, it returns
+    ``(key, row)``) in ``workers`` processes, each appended to the record as it finishes."""
     models = model_digests(cfg)
     done = load_done(out_dir, fingerprint(cfg), models)
     todo = [k for k in keys if k not in done]
     with open(out_dir / TRIALS_FILE, "a") as sink, \
-            tqdm(total=len(keys), initial=len(keys) - len(todo), unit="trial", desc="evaluating",
+            tqdm(total=len(keys), initial=len(keys) - len(todo), unit="trial", desc=desc,
                  disable=not progress) as bar:
-        def keep(key: TrialKey, row: dict) -> None:
+        for key, row in spawn_imap(task, [task_args(k) for k in todo], workers, ordered=False,
+                                   initializer=_worker_init):
             done[key] = row
             sink.write(json.dumps({"model": models.get(key.method), "row": row}) + "\n")
             sink.flush()
             bar.update()
-
-        for key, row in spawn_imap(_run_task, [(cfg, k, out_dir) for k in todo], int(cfg.eval.workers), ordered=False,
-                                   initializer=_worker_init):
-            keep(key, row)
     return [done[k] for k in keys]

@@ -20,7 +20,10 @@ grass-looking ice, or grass over rubble's hidden stones).
 Writes decisions.csv, assignment.png, commands.csv, trials.csv (each method's trials on the
 held-out courses), profiles.csv (their commands, ground and forward speed per decision), summary.md (with CART
 paired against vision_only and nominal) and, with
-``study.results_json``, that JSON file too.
+``study.results_json``, that JSON file too. The comparison's trials are kept as they finish in
+``comparison/trials.jsonl`` (model-based ones keyed by their checkpoint's digest, as
+``cart.evaluate`` keeps its trials): rerun into the same ``hydra.run.dir`` and only the missing
+ones drive, e.g. after an interruption or with a new vision_only model beside the same baselines.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from cart.experiments import Study, run_study
 from cart.experiments.common import markdown_table, parallel_map
 
 if TYPE_CHECKING:  # the policies load torch; workers import them where they run
+    from cart.eval.eval_config import TrialKey
     from cart.eval.policies import Policy, Situation
 
 
@@ -82,8 +86,8 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
              "dh": row["dh_profile"][i], "context": d.context} for i, d in enumerate(seen)]
 
 
-def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
-    """One method's trial row on held-out paradox course ``seed`` (with its surface profile)."""
+def _compare(args: tuple[DictConfig, TrialKey, Path]) -> tuple[TrialKey, dict]:
+    """One method's trial row on held-out paradox course ``key.trial`` (with its surface profile)."""
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
     from cart.eval.eval_config import course_seeds
@@ -91,7 +95,8 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
-    cfg, method, seed, decisions, out = args
+    cfg, key, out = args
+    method, seed = key.method, key.trial
     library = build_library(OmegaConf.to_object(cfg.tss))
     ckpt = cfg.study.vision_only_ckpt if method == "vision_only" else cfg.ckpt
     model = load_checkpoint(ckpt, cfg) if method in ("cart", "vision_only") else None
@@ -100,12 +105,32 @@ def _compare(args: tuple[DictConfig, str, int, int, Path]) -> dict:
     scores: list[np.ndarray] = []
     if method == "oracle":  # its scores are minus each candidate's labelled cost: kept for the expected-cost table
         policy = _KeepScores(policy, scores)
-    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
+    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), int(cfg.study.traversal_decisions),
                     warmup=int(cfg.data.warmup_decisions),
                     record_to=recording_path(str(cfg.record), out, f"compare-{method}-seed{seed}"))
     if method == "oracle":
         row["candidate_costs"] = [(-s).tolist() for s in scores]
-    return {**row, "seed": seed}
+    return key, {**row, "seed": seed, "terrain": key.terrain, "trial": seed}  # the last two key the trial record
+
+
+def comparison_config(cfg: DictConfig) -> DictConfig:
+    """The comparison as the trial record (``cart.eval.trial_store``) keys it: the study's methods,
+    vision_only's checkpoint, and of ``study`` only what a comparison trial reads (its length), so
+    more courses or methods reuse the trials already driven."""
+    out = cfg.copy()
+    OmegaConf.set_struct(out, False)
+    out.eval.methods = list(cfg.study.methods)
+    out.eval.checkpoints = {"vision_only": cfg.study.vision_only_ckpt}
+    out.study = {"traversal_decisions": int(cfg.study.traversal_decisions)}
+    return out
+
+
+def comparison_keys(cfg: DictConfig) -> list[TrialKey]:
+    """Every method of ``study.methods`` on every comparison course, course by course."""
+    from cart.eval.eval_config import TrialKey
+
+    return [TrialKey(str(cfg.terrain.name), float(cfg.difficulty), m, seed)
+            for seed in comparison_seeds(cfg.study) for m in cfg.study.methods]
 
 
 class _KeepScores:
@@ -218,6 +243,7 @@ def comparison_seeds(study: DictConfig) -> list[int]:
 def validate(cfg: DictConfig, out: Path) -> None:
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands
+    from cart.eval.trial_store import check_directory
 
     s = cfg.study
     if not cfg.ckpt:
@@ -241,13 +267,16 @@ def validate(cfg: DictConfig, out: Path) -> None:
             raise ConfigError("study.vision_only_ckpt: required with vision_only in study.methods (a model.pt from "
                               "python train.py ... ablation=no_proprio), or drop vision_only from study.methods")
         load_checkpoint(s.vision_only_ckpt, cfg)
+    check_directory(comparison_config(cfg), out / COMPARISON_DIR)  # a rerun resumes only the same comparison
 
 
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     """Calibration centroids per natural class, then the traversals' decisions, each assigned to
     the nearest centroid (full context and vision-only), with the switch latencies per visit;
-    then every method of ``study.methods`` on the held-out comparison courses."""
+    then every method of ``study.methods`` on the held-out comparison courses (resumed from
+    ``out/comparison``: a rerun into the same directory drives only the trials not yet there)."""
     from cart.eval.checkpoints import load_checkpoint
+    from cart.eval.runner import resume_trials
 
     s = cfg.study
     classes = natural_classes(cfg)
@@ -275,11 +304,12 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
             r["tile"] = tile_type(r["visual"], r["physical"], classes)
         for part in latencies:
             latencies[part] += switch_latencies(rows, f"assign_{part}", dt)
-    compare_jobs = [(cfg, m, seed, int(s.traversal_decisions), out) for seed in comparison_seeds(s) for m in s.methods]
-    compared = parallel_map(_compare, compare_jobs, int(s.workers), "method comparison", progress)
+    keys = comparison_keys(cfg)
+    compared = resume_trials(comparison_config(cfg), out / COMPARISON_DIR, keys, _compare, lambda key: (cfg, key, out),
+                             int(s.workers), progress, "method comparison")
     by_method: dict[str, list[dict]] = {}
-    for (_, method, _, _, _), row in zip(compare_jobs, compared, strict=True):
-        by_method.setdefault(method, []).append(row)
+    for key, row in zip(keys, compared, strict=True):
+        by_method.setdefault(key.method, []).append(row)
     return {"traversals": traversals, "latencies": latencies, "classes": classes, "compared": by_method}
 
 
@@ -446,6 +476,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
 
 
 
+COMPARISON_DIR = "comparison"  # the comparison's trial record (evaluation.json, trials.jsonl) in the run directory
 TRIAL_COLUMNS = ("seed", "success", "fell", "time", "distance", "slip", "angular_rate_var")  # trials.csv, per method
 STUDY = Study("snow_grass", validate, run, report)
 
