@@ -142,14 +142,24 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     kept = [e for e in entries if e["row"]["method"] != "cart"]
     next(e for e in kept if e["row"]["method"] == "nominal")["row"]["time"] = 999.0  # a value no trial gives
     record.write_text("".join(json.dumps(e) + "\n" for e in kept))
+    # so are the calibration runs and traversals: the traversal, dropped, drives again the same
+    context = tmp_path / "out" / "context_runs" / "trials.jsonl"
+    runs = [json.loads(line) for line in context.read_text().splitlines()]
+    driven = sorted(e["row"]["terrain"] for e in runs)  # one calibration run per natural class, one traversal
+    assert driven == sorted([*natural_classes(compose("studies/snow_grass")), "paradox"])
+    first_traversal = next(e["row"] for e in runs if e["row"]["terrain"] == "paradox")
+    context.write_text("".join(json.dumps(e) + "\n" for e in runs if e["row"]["terrain"] != "paradox"))
     again = last_json(study("snow_grass", tmp_path, *command))
+    runs = [json.loads(line) for line in context.read_text().splitlines()]
+    assert len(runs) == 3 and next(e["row"] for e in runs if e["row"]["terrain"] == "paradox") == first_traversal
+    assert again["agreement"] == out["agreement"]
     entries = [json.loads(line) for line in record.read_text().splitlines()]
     assert len(entries) == 5 and again["methods"]["nominal"]["time"] == 999.0
     assert next(e["row"] for e in entries if e["row"]["method"] == "cart") == first_cart
     assert again["methods"]["cart"] == saved["methods"]["cart"]
     other = study("snow_grass", tmp_path, *command, "difficulty=0.2")  # another comparison: refused, untouched
-    assert other.returncode != 0 and "comparison" in other.stderr and "Traceback" not in other.stderr
-    assert len(record.read_text().splitlines()) == 5
+    assert other.returncode != 0 and "another config" in other.stderr and "Traceback" not in other.stderr
+    assert len(record.read_text().splitlines()) == 5 and len(context.read_text().splitlines()) == 3
     for bad, key in ((["terrain=rough"], "terrain=rough"), (["study.methods=[cart,vision_only]"], "vision_only_ckpt"),
                      (["study.methods=[teleport]"], "study.methods"),
                      (["study.methods=[cart,look_only]"], "eval.look_commands")):

@@ -22,8 +22,9 @@ held-out courses), profiles.csv (their commands, ground and forward speed per de
 paired against vision_only and nominal) and, with
 ``study.results_json``, that JSON file too. The comparison's trials are kept as they finish in
 ``comparison/trials.jsonl`` (model-based ones keyed by their checkpoint's digest, as
-``cart.evaluate`` keeps its trials): rerun into the same ``hydra.run.dir`` and only the missing
-ones drive, e.g. after an interruption or with a new vision_only model beside the same baselines.
+``cart.evaluate`` keeps its trials), the calibration runs and traversals in ``context_runs/``:
+rerun into the same ``hydra.run.dir`` and only the missing ones drive, e.g. after an
+interruption or with a new vision_only model beside the same baselines.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ from cart.eval import paradox
 from cart.eval.csv_rows import write_csv
 from cart.eval.jsonsafe import json_safe
 from cart.experiments import Study, run_study
-from cart.experiments.common import markdown_table, parallel_map
+from cart.experiments.common import markdown_table
 
 if TYPE_CHECKING:  # the policies load torch; workers import them where they run
     from cart.eval.eval_config import TrialKey
@@ -60,8 +61,9 @@ def tile_type(visual: str, physical: str, classes: tuple[str, ...]) -> str:
     return physical if visual == physical and physical in classes else "other"
 
 
-def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
-    """Decisions of one CART run on ``course`` ('snow', 'grass' or the full 'paradox' course)."""
+def _drive(args: tuple[DictConfig, TrialKey, Path]) -> tuple[TrialKey, dict]:
+    """One CART run on ``key.terrain`` ('paradox', the full course, or a natural class alone) as a
+    trial row whose per-decision values are columns (look, feel, command, context), plain data."""
     from cart.config.schema import SurfacePair
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.closed_loop import run_trial
@@ -70,20 +72,31 @@ def _drive(args: tuple[DictConfig, str, int, int, Path]) -> list[dict]:
     from cart.sim.trial_recording import recording_path
     from cart.tss import build_library
 
-    cfg, course, seed, decisions, out = args
+    cfg, key, out = args
+    course, seed = key.terrain, key.trial
     run_cfg = cfg.copy()
     if course != "paradox":
         run_cfg.terrain.surfaces = [SurfacePair(course, course)]
+    decisions = int(cfg.study.traversal_decisions if course == "paradox" else cfg.study.calibration_decisions)
     library = build_library(OmegaConf.to_object(run_cfg.tss))
     seen: list = []
     policy = CartPolicy(load_checkpoint(cfg.ckpt), "cart", on_decision=seen.append, rule=selection_rule(cfg.eval))
     row = run_trial(run_cfg, library, policy, course_seeds(seed, cfg.difficulty),
                     decisions, warmup=int(cfg.data.warmup_decisions),
                     record_to=recording_path(str(cfg.record), out, f"{course}-seed{seed}"))
-    dt = float(cfg.tss.decision_dt)
-    return [{"course": course, "seed": seed, "decision": i, "t": i * dt, "visual": str(d.observation["visual"]),
-             "physical": str(d.observation["physical"]), "alpha": row["alpha_profile"][i],
-             "dh": row["dh_profile"][i], "context": d.context} for i, d in enumerate(seen)]
+    n = len(seen)
+    return key, {"terrain": course, "difficulty": key.difficulty, "method": "cart", "trial": seed,
+                 "visual": [str(d.observation["visual"]) for d in seen],
+                 "physical": [str(d.observation["physical"]) for d in seen],
+                 "alpha": [float(a) for a in row["alpha_profile"][:n]], "dh": [float(h) for h in row["dh_profile"][:n]],
+                 "context": [np.asarray(d.context, dtype=float).tolist() for d in seen]}
+
+
+def decision_rows(run: dict, dt: float) -> list[dict]:
+    """A context run's columns as one dict per decision (its context an array)."""
+    return [{"course": run["terrain"], "seed": run["trial"], "decision": i, "t": i * dt, "visual": visual,
+             "physical": run["physical"][i], "alpha": run["alpha"][i], "dh": run["dh"][i],
+             "context": np.asarray(run["context"][i])} for i, visual in enumerate(run["visual"])]
 
 
 def _compare(args: tuple[DictConfig, TrialKey, Path]) -> tuple[TrialKey, dict]:
@@ -117,12 +130,33 @@ def comparison_config(cfg: DictConfig) -> DictConfig:
     """The comparison as the trial record (``cart.eval.trial_store``) keys it: the study's methods,
     vision_only's checkpoint, and of ``study`` only what a comparison trial reads (its length), so
     more courses or methods reuse the trials already driven."""
+    return _record_config(cfg, list(cfg.study.methods), {"vision_only": cfg.study.vision_only_ckpt},
+                          {"traversal_decisions": int(cfg.study.traversal_decisions)})
+
+
+def context_config(cfg: DictConfig) -> DictConfig:
+    """The calibration runs and traversals as their trial record keys them: CART's checkpoint (by
+    digest) and the two run lengths, so more runs of either kind reuse those already driven."""
+    return _record_config(cfg, ["cart"], {}, {"calibration_decisions": int(cfg.study.calibration_decisions),
+                                              "traversal_decisions": int(cfg.study.traversal_decisions)})
+
+
+def _record_config(cfg: DictConfig, methods: list[str], checkpoints: dict, study: dict) -> DictConfig:
     out = cfg.copy()
     OmegaConf.set_struct(out, False)
-    out.eval.methods = list(cfg.study.methods)
-    out.eval.checkpoints = {"vision_only": cfg.study.vision_only_ckpt}
-    out.study = {"traversal_decisions": int(cfg.study.traversal_decisions)}
+    out.eval.methods = methods
+    out.eval.checkpoints = checkpoints
+    out.study = study
     return out
+
+
+def context_keys(cfg: DictConfig) -> list[TrialKey]:
+    """The calibration runs on each natural class, then the traversals of the full course."""
+    from cart.eval.eval_config import TrialKey
+
+    s, d, base = cfg.study, float(cfg.difficulty), int(cfg.study.seed_offset)
+    keys = [TrialKey(c, d, "cart", base + k) for c in natural_classes(cfg) for k in range(int(s.calibration_runs))]
+    return keys + [TrialKey("paradox", d, "cart", base + 1000 + k) for k in range(int(s.traversals))]
 
 
 def comparison_keys(cfg: DictConfig) -> list[TrialKey]:
@@ -267,24 +301,26 @@ def validate(cfg: DictConfig, out: Path) -> None:
             raise ConfigError("study.vision_only_ckpt: required with vision_only in study.methods (a model.pt from "
                               "python train.py ... ablation=no_proprio), or drop vision_only from study.methods")
         load_checkpoint(s.vision_only_ckpt, cfg)
-    check_directory(comparison_config(cfg), out / COMPARISON_DIR)  # a rerun resumes only the same comparison
+    check_directory(context_config(cfg), out / CONTEXT_DIR)  # a rerun resumes only the same runs
+    check_directory(comparison_config(cfg), out / COMPARISON_DIR)  # and the same comparison
 
 
 def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
     """Calibration centroids per natural class, then the traversals' decisions, each assigned to
     the nearest centroid (full context and vision-only), with the switch latencies per visit;
-    then every method of ``study.methods`` on the held-out comparison courses (resumed from
-    ``out/comparison``: a rerun into the same directory drives only the trials not yet there)."""
+    then every method of ``study.methods`` on the held-out comparison courses (both resumed, from
+    ``out/context_runs`` and ``out/comparison``: a rerun into the same directory drives only the
+    runs not yet there)."""
     from cart.eval.checkpoints import load_checkpoint
     from cart.eval.runner import resume_trials
 
     s = cfg.study
     classes = natural_classes(cfg)
     vision = load_checkpoint(cfg.ckpt, cfg).vision_dims  # c_t's place in the context (each member's, in an ensemble)
-    base = int(s.seed_offset)
-    jobs = [(cfg, c, base + k, int(s.calibration_decisions), out) for c in classes for k in range(s.calibration_runs)]
-    jobs += [(cfg, "paradox", base + 1000 + k, int(s.traversal_decisions), out) for k in range(s.traversals)]
-    runs = parallel_map(_drive, jobs, int(s.workers), "calibration and traversal runs", progress)
+    dt = float(cfg.tss.decision_dt)
+    driven = resume_trials(context_config(cfg), out / CONTEXT_DIR, context_keys(cfg), _drive,
+                           lambda key: (cfg, key, out), int(s.workers), progress, "calibration and traversal runs")
+    runs = [decision_rows(run, dt) for run in driven]
     calib = [r for run in runs[:-int(s.traversals)] for r in run if r["physical"] == r["course"]]
     centroids = {}
     for part, sl in (("full", slice(None)), ("vision", vision)):
@@ -292,7 +328,6 @@ def run(cfg: DictConfig, out: Path, progress: bool = True) -> dict:
                            for c in classes if any(r["physical"] == c for r in calib)}
     if len(centroids["full"]) < 2:
         raise ConfigError("study.calibration_decisions: too short to reach both surfaces; raise it")
-    dt = float(cfg.tss.decision_dt)
     traversals = runs[-int(s.traversals):]
     latencies: dict[str, list[float]] = {"full": [], "vision": []}
     for rows in traversals:
@@ -477,6 +512,7 @@ def report(cfg: DictConfig, measured: dict, out: Path) -> dict:
 
 
 COMPARISON_DIR = "comparison"  # the comparison's trial record (evaluation.json, trials.jsonl) in the run directory
+CONTEXT_DIR = "context_runs"  # the calibration runs' and traversals' record, likewise
 TRIAL_COLUMNS = ("seed", "success", "fell", "time", "distance", "slip", "angular_rate_var")  # trials.csv, per method
 STUDY = Study("snow_grass", validate, run, report)
 
