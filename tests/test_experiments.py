@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import ROOT, SMALL, compose, last_json, load_benchmark
 
@@ -148,11 +149,23 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     driven = sorted(e["row"]["terrain"] for e in runs)  # one calibration run per natural class, one traversal
     assert driven == sorted([*natural_classes(compose("studies/snow_grass")), "paradox"])
     first_traversal = next(e["row"] for e in runs if e["row"]["terrain"] == "paradox")
+    # and the calibration runs are read back, not driven again: each class's stored contexts set to
+    # the other class's centroid swap the two centroids, so every traversal decision's nearest flips
+    calibration = [e["row"] for e in runs if e["row"]["terrain"] != "paradox"]
+    centroid = {r["terrain"]: np.mean([c for c, feel in zip(r["context"], r["physical"], strict=True)
+                                       if feel == r["terrain"]], axis=0).tolist() for r in calibration}
+    for r in calibration:
+        r["context"] = [next(v for c, v in centroid.items() if c != r["terrain"])] * len(r["context"])
     context.write_text("".join(json.dumps(e) + "\n" for e in runs if e["row"]["terrain"] != "paradox"))
+    assigned = rows(tmp_path / "out" / "decisions.csv")
     again = last_json(study("snow_grass", tmp_path, *command))
     runs = [json.loads(line) for line in context.read_text().splitlines()]
     assert len(runs) == 3 and next(e["row"] for e in runs if e["row"]["terrain"] == "paradox") == first_traversal
-    assert again["agreement"] == out["agreement"]
+    flipped = rows(tmp_path / "out" / "decisions.csv")
+    assert [r["physical"] for r in flipped] == [r["physical"] for r in assigned]  # the same traversal
+    for part in ("full", "vision"):
+        assert all({a[f"assign_{part}"], b[f"assign_{part}"]} == set(centroid)
+                   for a, b in zip(assigned, flipped, strict=True))
     entries = [json.loads(line) for line in record.read_text().splitlines()]
     assert len(entries) == 5 and again["methods"]["nominal"]["time"] == 999.0
     assert next(e["row"] for e in entries if e["row"]["method"] == "cart") == first_cart
@@ -172,7 +185,7 @@ def test_snow_grass_assigns_contexts_along_the_paradox_course(tmp_path, monkeypa
     assert {(float(r["alpha"]), float(r["dh"])) for r in decisions} == {(1.0, 0.0)}
     judged = [r for r in decisions if r["tile"] != "other"]
     for part in ("full", "vision"):  # agreement = nearest centroid is the true physical class
-        assert out["agreement"][part] == pytest.approx(
+        assert again["agreement"][part] == pytest.approx(
             sum(r[f"assign_{part}"] == r["physical"] for r in judged) / len(judged))
     visits = sum(1 for i, r in enumerate(decisions) if r["tile"] == "paradox"
                  and (i == 0 or decisions[i - 1]["tile"] != "paradox"))
