@@ -14,7 +14,7 @@ command crosses most often (then slips least). Writes benchmarks/results/constan
 Other worlds, for a file of their own (``--out STEM``: benchmarks/results/STEM.json): ``--set
 KEY=VALUE`` (repeatable) overrides the walk's config (robot, controller, surface parameters),
 ``--tss KEY=VALUE`` the library's, ``--scenarios course:look/feel,...`` picks the surfaces, e.g.
-over the learned Go2 policy (README, the paradox section):
+over the learned Go2 policy (docs/paradox_go2.md):
 
     python benchmarks/constant_commands.py --out constant_commands_go2 --speed 0.5 --duration 60 \
         --set robot=go2_mjcf --set controller=onnx_policy --tss "tss.dhs=[0.0]" \

@@ -4,8 +4,8 @@ Closed-loop trials on hard courses are chaotic: one machine and installation rep
 bit for bit, but another MuJoCo release or CPU moves single outcomes, so result files name
 the software and hardware they were measured with. Training too: torch picks its CPU kernels by
 instruction set (AVX2, AVX512, ...), and the same commit, seed and dataset config have trained
-different weights on two machines whose CPUs both read "AMD EPYC" (README, "Retrained from
-today's code").
+different weights on two machines whose CPUs both read "AMD EPYC" (docs/paradox_go2.md,
+"Retrained from today's code").
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-# python -m cart.generate: labelled rollouts for CART (see README "Datasets").
+# python -m cart.generate: labelled rollouts for CART (see README "Labelled rollouts").
 defaults:
   - _self_
   - labelling

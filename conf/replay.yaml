@@ -9,7 +9,7 @@ defaults:
 
 log: null  # an MCAP file of ROS 2 messages (record=mcap writes one per trial)
 ckpt: null  # a model.pt from train.py
-topics: null  # a topic-map YAML (README "Replaying a log"); null: the topic names record=mcap writes
+topics: null  # a topic-map YAML (README, "Robotics logs", the topic map); null: the topic names record=mcap writes
 scan_from_depth: false  # build S_m from the depth image and the camera pose instead of the log's height scan
 margin: null  # selection margin (J units); null: the checkpoint's own
 

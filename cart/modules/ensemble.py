@@ -3,8 +3,9 @@ its own context, and the decision rule (cart.modules.selection) reads the member
 mean predicted advantage and mean fall probability.
 
 Why: with training seed 0 or 1 alone, the vision-only go2_powder model crosses 10 or 23 of the
-same 30 validation courses (no hold, margin 0; README, "Training seeds"), and the fall heads,
-calibrated on their training samples, predict a tenth of the falls on held-out probe courses.
+same 30 validation courses (no hold, margin 0; docs/paradox_go2.md, "Training seeds move the
+validation table"), and the fall heads, calibrated on their training samples, predict a tenth
+of the falls on held-out probe courses.
 Averaging models trained from different seeds is the standard cure for both (Lakshminarayanan
 et al., "Simple and scalable predictive uncertainty estimation using deep ensembles", 2017).
 

@@ -4,7 +4,7 @@
 # fall and gain heads, robust standardisation, aggregation, a margin chosen on the three paradox
 # courses), with the policy's robot, speed and velocity-only library (tss.dhs=[0.0]). Over the
 # trot no constant slower command helps on ice or hidden stones; over this policy the cost's
-# best command is slower on ice than on grass (README, "Over the learned Go2 policy").
+# best command is slower on ice than on grass (docs/paradox_go2.md).
 # The vision-only comparison model: the same command with ablation=no_proprio (same dataset).
 defaults:
   - anymal_paradox

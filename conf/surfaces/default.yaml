@@ -34,12 +34,12 @@ physical:
   # expected cost, where on flat grass the nominal speed is (README, the paradox section).
   rubble: {friction: 0.6, solref: [0.008, 1.0], relief: 0.10}
   # Deep powder snow: softer than snow, for the light Go2 (15 kg; ANYmal wedges above ~0.012 s).
-  # Over the learned Go2 policy faster commands sink and trip on it, slower ones cross (README,
+  # Over the learned Go2 policy faster commands sink and trip on it, slower ones cross (docs/paradox_go2.md,
   # "Deep powder over the Go2 policy"): the surface on which slowing for the feel pays.
   powder: {friction: 0.4, solref: [0.017, 1.0], solimp: [0.85, 0.95, 0.002, 0.5, 2.0]}
   # A snowdrift: the same snow as powder, softer and deeper (a larger solref timeconst). Over the
   # learned Go2 policy the nominal command falls within about 2 s of walking onto it, 0.8 after
-  # 3-4 s, 0.6 after 11-20 s and 0.4 not in 30 s (README, "Snowdrifts: a paradox that changes
+  # 3-4 s, 0.6 after 11-20 s and 0.4 not in 30 s (docs/paradox_go2.md, "Snowdrifts: a paradox that changes
   # the best command within one label"), so the danger shows inside one 1.6 s label, where
   # powder's hardly did. For the Go2 only, as powder. Its own look (visual: drift) keeps the natural
   # pair drift/drift, as every class has one.

@@ -1,6 +1,6 @@
 # "Looks dangerous, is safe" with ice's look: true ice, true grass, and tiles that look like
 # ice but behave like grass. Over the learned Go2 policy ice's feel calls for a slower command
-# and snow's does not (README, the paradox section), so there this is the direction in which a
+# and snow's does not (docs/paradox_go2.md), so there this is the direction in which a
 # vision-only selector slows down for nothing. Surfaces, ground and tile lengths vary with the seed.
 defaults:
   - schema

@@ -1,6 +1,6 @@
 # "Looks dangerous, is safe" with deep powder's look over the learned Go2 policy
 # (experiment=go2_powder): true grass, true powder, and tiles that look like powder but are firm
-# grass underfoot. On powder the policy crosses only at the slower command (README, "Deep powder
+# grass underfoot. On powder the policy crosses only at the slower command (docs/paradox_go2.md, "Deep powder
 # over the Go2 policy"), so a selector that trusts the look slows down here for nothing.
 # Surfaces, ground and tile lengths vary with the seed.
 defaults:
