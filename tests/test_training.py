@@ -237,6 +237,28 @@ AGGREGATE = ["debug=default", "aggregate.rounds=2", "aggregate.samples=3", "aggr
              "aggregate.val_trials=1", "final_eval=false", "callbacks.closed_loop=null", "test=false"]
 
 
+def test_the_whole_training_is_bit_identical_for_a_seed_whatever_the_workers(tmp_path):
+    """Labelling, fall heads, an aggregation round and the margin chosen on validation: two runs of
+    one seed, labelled by one and by two workers into data roots of their own, end in the same
+    weights and the same stored rule; another seed does not (a retrain must reproduce a model)."""
+    recipe = ("debug=default", "model.loss.fall_weight=1.0", "model.loss.gain_weight=1.0",
+              "aggregate.rounds=1", "aggregate.samples=3", "aggregate.epochs=1", "aggregate.val_trials=1",
+              "selection.margins=[0.0,0.5]", "selection.trials=1", "final_eval=false", "callbacks.closed_loop=null")
+    runs = {}
+    for name, extra in (("one", ("data.workers=1",)), ("two", ("data.workers=2",)), ("seed1", ("seed=1",))):
+        root = tmp_path / ("data_two" if name == "two" else "data")
+        last_json(run_train(tmp_path, *recipe, *extra, f"hydra.run.dir={tmp_path / name}", data=root))
+        runs[name] = torch.load(tmp_path / name / "model.pt", weights_only=True)
+    one, two, other = (runs[n]["state_dict"] for n in ("one", "two", "seed1"))
+    assert all(torch.equal(one[k], two[k]) for k in one)
+    assert runs["one"]["card"]["selection"] == runs["two"]["card"]["selection"]
+    same = json.dumps(runs["one"]["metrics"], sort_keys=True) == json.dumps(runs["two"]["metrics"], sort_keys=True)
+    assert same  # as text: a metric undefined on this tiny set is NaN in both, and NaN != NaN
+    round_data = "aggregate/round_01/data/manifest.json"
+    assert (tmp_path / "one" / round_data).read_text() == (tmp_path / "two" / round_data).read_text()
+    assert not all(torch.equal(one[k], other[k]) for k in one)
+
+
 @pytest.mark.slow
 def test_aggregation_rounds_append_on_policy_samples_and_resume_after_a_kill(tmp_path):
     whole = tmp_path / "whole"
