@@ -245,9 +245,9 @@ def test_the_whole_training_is_bit_identical_for_a_seed_whatever_the_workers(tmp
               "aggregate.rounds=1", "aggregate.samples=3", "aggregate.epochs=1", "aggregate.val_trials=1",
               "selection.margins=[0.0,0.5]", "selection.trials=1", "final_eval=false", "callbacks.closed_loop=null")
     runs = {}
-    for name, extra in (("one", ("data.workers=1",)), ("two", ("data.workers=2",)), ("seed1", ("seed=1",))):
-        root = tmp_path / ("data_two" if name == "two" else "data")
-        last_json(run_train(tmp_path, *recipe, *extra, f"hydra.run.dir={tmp_path / name}", data=root))
+    for name, root, extra in (("one", "data", "data.workers=1"), ("two", "data_two", "data.workers=2"),
+                              ("seed1", "data", "seed=1")):
+        last_json(run_train(tmp_path, *recipe, extra, f"hydra.run.dir={tmp_path / name}", data=tmp_path / root))
         runs[name] = torch.load(tmp_path / name / "model.pt", weights_only=True)
     one, two, other = (runs[n]["state_dict"] for n in ("one", "two", "seed1"))
     assert all(torch.equal(one[k], two[k]) for k in one)
