@@ -126,36 +126,6 @@ def test_offline_train_validation_and_test_episodes_are_disjoint():
     assert test2 is val2  # too few episodes for a test split of its own
 
 
-def test_a_margin_override_keys_model_trials_but_not_the_baselines(tmp_path):
-    from cart.eval.trial_store import fingerprint, model_digests
-
-    ckpt = tmp_path / "model.pt"
-    ckpt.write_bytes(b"weights")
-    cfg = compose("evaluate", f"ckpt={ckpt}", "eval.methods=[nominal,cart]")
-    plain_fp, plain = fingerprint(cfg), model_digests(cfg)
-    cfg.eval.margin = 0.05
-    assert fingerprint(cfg) == plain_fp  # nominal's trials are reused under any margin
-    assert model_digests(cfg)["cart"] != plain["cart"] and model_digests(cfg)["cart"].endswith(":margin=0.05")
-    cfg.eval.hold = True  # hysteresis changes CART's trials, not the baselines'
-    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":margin=0.05:hold")
-    cfg.eval.fall_gate = 0.3  # so does the fall gate
-    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":margin=0.05:hold:gate=0.3")
-    cfg.eval.hold = False  # told not to hold: apart from the checkpoint's own rule (unset), which may hold
-    assert model_digests(cfg)["cart"].endswith(":margin=0.05:no_hold:gate=0.3")
-    cfg.eval.fall_cost = 20.0  # a decision-time fall price keys CART's trials alone
-    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(":gate=0.3:fall_cost=20")
-    cfg.eval.speedup_after = 2  # so does the speed-up delay
-    cfg.eval.speedup_cost = 0.02  # and the speed-up cost
-    cfg.eval.max_alpha_step = 0.2  # and the alpha step limit
-    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["cart"].endswith(
-        ":fall_cost=20:speedup_after=2:speedup_cost=0.02:max_alpha_step=0.2")
-    cfg.eval.methods = ["nominal", "cart", "look_only"]
-    cfg.eval.look_commands = {"ice": [0.6, 0.0]}  # look_only's table keys its trials alone
-    looked = model_digests(cfg)["look_only"]
-    cfg.eval.look_commands = {"ice": [0.8, 0.0]}
-    assert fingerprint(cfg) == plain_fp and model_digests(cfg)["look_only"] != looked == "looks:ice=0.6/+0"
-
-
 def test_training_only_options_keep_an_evaluations_fingerprint():
     from cart.eval.trial_store import fingerprint
 

@@ -109,7 +109,7 @@ def test_selection_rule_tables_the_fall_price_and_stores_the_chosen_one(tmp_path
         line["override"]
     assert load_model(ckpt)[0].fall_cost == line["chosen"]["fall_cost"]  # stored with the margin
     # the model's own price keeps the layout of a table without prices; another gets its own directory
-    # (a trial records the rule it ran: the price where it is not the model's own)
+    # (a trial records the whole rule it ran, the price included)
     for sub, priced in (("no_hold/margin_0", False), ("fall_cost_1000/no_hold/margin_0", True)):
         rows = (out / sub / "trials.jsonl").read_text().splitlines()
         assert len(rows) == 1 and ("fall_cost=1000" in json.loads(rows[0])["model"]) == priced

@@ -1,5 +1,5 @@
 """An evaluation directory's record: ``evaluation.json`` (the config's fingerprint) and
-``trials.jsonl`` (one finished trial per line, with the checkpoint digest it ran with).
+``trials.jsonl`` (one finished trial per line, with the model and decision rule it ran with).
 
 A rerun into the same directory skips what is there, so an interrupted evaluation resumes;
 a rerun with another checkpoint reuses only the model-free methods' trials; a directory
@@ -19,6 +19,7 @@ from cart.data.generation import cost_spec
 from cart.errors import ConfigError
 from cart.eval.eval_config import TrialKey, checkpoint_for, state_noise
 from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands, selection_rule
+from cart.modules.model_io import load_model, weights_digest
 from cart.modules.selection import SelectionRule
 
 TRIALS_FILE = "trials.jsonl"
@@ -59,8 +60,8 @@ def fingerprint(cfg: DictConfig) -> str:
 
 
 def rule_key(rule: SelectionRule) -> str:
-    """The part of a trial key that an overridden decision rule adds: each set key in the rule's
-    field order (":margin=0.02:hold:gate=0.3..."); empty for a model's own rule."""
+    """A decision rule as a trial key's suffix: each set key in the rule's field order
+    (":margin=0.02:hold:gate=0.3..."); empty where none is set."""
     out = ""
     for field in fields(rule):
         value = getattr(rule, field.name)
@@ -74,12 +75,16 @@ def rule_key(rule: SelectionRule) -> str:
 
 
 def model_digests(cfg: DictConfig) -> dict[str, str]:
-    """sha256 of each model-based method's checkpoint, plus the decision rule it runs with where
-    ``eval.*`` overrides one (:func:`rule_key`): its trials are only reused for the same. Null keys
-    are the checkpoint's own rule, which its digest covers."""
-    rule = rule_key(selection_rule(cfg.eval))
-    out = {m: hashlib.sha256(Path(checkpoint_for(cfg, m)).read_bytes()).hexdigest() + rule
-           for m in cfg.eval.methods if m in MODEL_BASED}
+    """What keys each model-based method's trials: its file's :func:`weights_digest` (the weights,
+    apart from the stored rule) plus the whole decision rule it runs (:func:`rule_key` of ``eval.*``'s
+    overrides over the file's own rule). Its trials are reused only for the same, and one driven with
+    a rule as an override is the trial of a file that later stores that rule."""
+    overrides = selection_rule(cfg.eval)
+    out = {}
+    for method in (m for m in cfg.eval.methods if m in MODEL_BASED):
+        path = checkpoint_for(cfg, method)
+        model, _ = load_model(path)  # read now, not from a process's cache: the file's rule may have changed
+        out[method] = weights_digest(path) + rule_key(overrides.for_model(model))
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not
         noise, copies = state_noise(cfg)
         out["robust_oracle"] = f"noise:{noise.joint_vel:g},{noise.base_rate:g},{noise.base_vel:g}," \
@@ -149,8 +154,8 @@ def read_rows(out_dir: Path) -> list[dict]:
 
 
 def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
-    """Finished trials of this config in ``out_dir`` (model-based ones only for the same
-    checkpoint bytes, so a new model reuses the baselines' trials); another config's
+    """Finished trials of this config in ``out_dir`` (model-based ones only for the same weights
+    and rule, :func:`model_digests`, so a new model reuses the baselines' trials); another config's
     evaluation there is refused."""
     fp = out_dir / FINGERPRINT_FILE
     if not fp.exists():

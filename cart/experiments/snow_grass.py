@@ -21,7 +21,7 @@ Writes decisions.csv, assignment.png, commands.csv, trials.csv (each method's tr
 held-out courses), profiles.csv (their commands, ground and forward speed per decision), summary.md (with CART
 paired against vision_only and nominal) and, with
 ``study.results_json``, that JSON file too. The comparison's trials are kept as they finish in
-``comparison/trials.jsonl`` (model-based ones keyed by their checkpoint's digest, as
+``comparison/trials.jsonl`` (model-based ones keyed by their weights and decision rule, as
 ``cart.evaluate`` keeps its trials), the calibration runs and traversals in ``context_runs/``:
 rerun into the same ``hydra.run.dir`` and only the missing ones drive, e.g. after an
 interruption or with a new vision_only model beside the same baselines.
@@ -136,7 +136,7 @@ def comparison_config(cfg: DictConfig) -> DictConfig:
 
 def context_config(cfg: DictConfig) -> DictConfig:
     """The calibration runs and traversals as their trial record keys them: CART's checkpoint (by
-    digest) and the two run lengths, so more runs of either kind reuse those already driven."""
+    weights and rule) and the two run lengths, so more runs of either kind reuse those already driven."""
     return _record_config(cfg, ["cart"], {}, {"calibration_decisions": int(cfg.study.calibration_decisions),
                                               "traversal_decisions": int(cfg.study.traversal_decisions)})
 

@@ -279,6 +279,29 @@ def sha256_of(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def weights_digest(path: str | Path) -> str:
+    """sha256 of everything a model file decides with except its stored selection rule: the
+    weights (name, dtype, shape, bytes), the model spec, config and card, or for an ensemble its
+    members' digests. Trials key on this plus the rule they ran (:mod:`cart.eval.trial_store`), so
+    storing a rule chosen on validation keeps the trials already driven with that rule."""
+    path = Path(path)
+    digest = hashlib.sha256()
+    if path.suffix == ".json":
+        blob = _read_ensemble(path)
+        digest.update(json.dumps([ENSEMBLE_FORMAT, [m["sha256"] for m in blob["members"]]]).encode())
+        return digest.hexdigest()
+    blob = read_checkpoint(path)
+    for name, tensor in sorted(blob["state_dict"].items()):
+        flat = tensor.detach().cpu().contiguous().reshape(-1)
+        digest.update(f"{name}:{flat.dtype}:{list(tensor.shape)}".encode())
+        digest.update(flat.view(torch.uint8).numpy().tobytes())
+    rest = {k: v for k, v in blob.items() if k != "state_dict"}
+    if isinstance(rest.get("card"), dict):
+        rest["card"] = {k: v for k, v in rest["card"].items() if k != "selection"}
+    digest.update(json.dumps(rest, sort_keys=True, default=repr).encode())
+    return digest.hexdigest()
+
+
 def _read_ensemble(path: Path) -> dict:
     if not path.is_file():
         raise CheckpointError(f"ckpt: no ensemble file at {path}")
