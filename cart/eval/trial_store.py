@@ -147,10 +147,17 @@ def _entries(path: Path) -> list[dict]:
     return out
 
 
+def read_entries(out_dir: Path) -> list[tuple[str | None, dict]]:
+    """Every well-formed trial stored in ``out_dir`` as (what keyed it, :func:`model_digests`' value
+    for a model-based method, else None; its row), read only, whatever config wrote it, in file order."""
+    return [(entry["model"] if isinstance(entry.get("model"), str) else None, entry["row"])
+            for entry in _entries(out_dir / TRIALS_FILE)]
+
+
 def read_rows(out_dir: Path) -> list[dict]:
-    """Every well-formed trial row stored in ``out_dir`` (read only, whatever config wrote it), in
-    file order; another evaluation's trials read as data (e.g. a constant-command line)."""
-    return [entry["row"] for entry in _entries(out_dir / TRIALS_FILE)]
+    """Every well-formed trial row stored in ``out_dir`` (:func:`read_entries`); another evaluation's
+    trials read as data (e.g. a constant-command line)."""
+    return [row for _, row in read_entries(out_dir)]
 
 
 def load_done(out_dir: Path, digest: str, models: dict[str, str]) -> dict[TrialKey, dict]:
