@@ -8,13 +8,15 @@ command CART holds because its model is wrong there (the labels prefer another) 
 themselves prefer (then the cost, e.g. its horizon, is what to change). Writes
 benchmarks/results/labels_along_run.json.
 
-    python benchmarks/labels_along_run.py ckpt=CART.pt [seed=N] [decisions=N] [label_seq_len=N] [result=STEM]
-        [study overrides ...]
+    python benchmarks/labels_along_run.py ckpt=CART.pt [seed=N[,N...]] [decisions=N] [label_seq_len=N]
+        [result=STEM] [study overrides ...]
 
 The config is the paradox study's (``experiment=go2_paradox terrain=grass_ice``, ``eval.hold=true``,
 ...); ``seed`` defaults to the study's first held-out comparison course (``study.seed_offset`` + 2000),
-``decisions`` to 70. ``label_seq_len=N`` labels the same commands held over N decisions instead of
-CART's own sequences (a longer look-ahead than the one CART was trained on; the run is CART's either way).
+``decisions`` to 70; several seeds drive one run each, the per-surface summary pooled over them
+(each decision tagged with its course's seed). ``label_seq_len=N`` labels the same commands held
+over N decisions instead of CART's own sequences (a longer look-ahead than the one CART was trained
+on; the run is CART's either way).
 """
 
 from __future__ import annotations
@@ -75,19 +77,26 @@ def with_surfaces(rows: list[dict], trial: dict) -> list[dict]:
 
 
 def surface_summary(rows: list[dict], commands: list[list[float]]) -> dict:
-    """Per surface: how often the labels' and the prediction's cheapest constant command is each one,
-    how often they agree, and each command's mean tracking term."""
+    """Per surface: CART's mean applied alpha; how often the labels' and the prediction's cheapest
+    constant command is each one, and how often they agree; each command's mean label, prediction
+    (J against the nominal's) and tracking term."""
     out = {}
+    name = [f"{a:.2f},{dh:+.2f}" for a, dh in commands]
+
+    def per_command(values: list[list[float]]) -> dict[str, float]:
+        return dict(zip(name, np.mean(values, axis=0).tolist(), strict=True))
+
     for surface in sorted({r["surface"] for r in rows}):
         mine = [r for r in rows if r["surface"] == surface]
         label_best = [int(np.argmin(r["label"])) for r in mine]
-        name = [f"{a:.2f},{dh:+.2f}" for a, dh in commands]
-        entry = {"decisions": len(mine),
+        entry = {"decisions": len(mine), "commanded_alpha": float(np.mean([r["alpha"] for r in mine])),
                  "label_best": {name[i]: n / len(mine) for i, n in sorted(Counter(label_best).items())},
-                 "tracking": dict(zip(name, np.mean([r["tracking"] for r in mine], axis=0).tolist(), strict=True))}
+                 "mean_label": per_command([r["label"] for r in mine]),
+                 "tracking": per_command([r["tracking"] for r in mine])}
         if mine[0]["predicted"] is not None:
             predicted_best = [int(np.argmin(r["predicted"])) for r in mine]
             entry["predicted_best"] = {name[i]: n / len(mine) for i, n in sorted(Counter(predicted_best).items())}
+            entry["mean_predicted"] = per_command([r["predicted"] for r in mine])
             entry["agreement"] = float(np.mean([a == b for a, b in zip(label_best, predicted_best, strict=True)]))
         out[surface] = entry
     return out
@@ -101,32 +110,36 @@ def main(argv: list[str]) -> dict:
     check_stem("result=", stem)
     try:
         decisions = int(decisions_text)
-        seed = int(seed_text) if seed_text else None
+        seeds = [int(x) for x in seed_text.split(",")] if seed_text else None
         horizon = int(horizon_text) if horizon_text else None
     except ValueError:
         raise ConfigError(f"seed={seed_text!r} / decisions={decisions_text!r} / label_seq_len={horizon_text!r}: "
-                          "integers") from None
+                          "integers (seed: one or more, comma-separated)") from None
     if horizon is not None and horizon < 1:
         raise ConfigError(f"label_seq_len={horizon}: must be >= 1 (decisions of look-ahead per label)")
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("studies/snow_grass", overrides=overrides)
     if not cfg.ckpt:
         raise ConfigError("ckpt: give the CART model to drive (ckpt=PATH/model.pt)")
-    seed = int(cfg.study.seed_offset) + 2000 if seed is None else seed
+    seeds = [int(cfg.study.seed_offset) + 2000] if seeds is None else seeds
     tss = OmegaConf.to_object(cfg.tss)
     library = build_library(tss)
     labels = library if horizon is None else build_library(replace(tss, seq_len=horizon))
-    policy = LabelledCart(CartPolicy(load_checkpoint(cfg.ckpt, cfg), "cart", rule=selection_rule(cfg.eval)), labels)
-    row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
-                    warmup=int(cfg.data.warmup_decisions))
-    rows = with_surfaces(policy.rows, row)
+    model = load_checkpoint(cfg.ckpt, cfg)
+    runs, rows = [], []
+    for seed in seeds:  # one run per course, in order; its decisions tagged with the course
+        policy = LabelledCart(CartPolicy(model, "cart", rule=selection_rule(cfg.eval)), labels)
+        row = run_trial(cfg, library, policy, course_seeds(seed, cfg.difficulty), decisions,
+                        warmup=int(cfg.data.warmup_decisions))
+        runs.append({"seed": seed, "success": bool(row["success"]), "fell": bool(row["fell"]),
+                     "distance": float(row["distance"]), "decisions": len(policy.rows)})
+        rows += [{"seed": seed, **r} for r in with_surfaces(policy.rows, row)]
     result = write_result(stem, {"command": rerun_command(__file__, argv),
-                                 "terrain": str(cfg.terrain.name), "seed": seed,
-                                 "selection_rule": selection_rule(cfg.eval).as_dict(), "success": bool(row["success"]),
-                                 "distance": float(row["distance"]), "label_seq_len": labels.seq_len,
+                                 "terrain": str(cfg.terrain.name), "seeds": seeds, "runs": runs,
+                                 "selection_rule": selection_rule(cfg.eval).as_dict(), "label_seq_len": labels.seq_len,
                                  "commands": policy.commands, "surfaces": surface_summary(rows, policy.commands),
                                  "decisions": rows})
-    return {k: result[k] for k in ("terrain", "seed", "success", "distance", "surfaces")}
+    return {k: result[k] for k in ("terrain", "runs", "surfaces")}
 
 
 if __name__ == "__main__":

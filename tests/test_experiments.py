@@ -298,7 +298,8 @@ def pooled_over_replicates(tmp_path, monkeypatch, saved: dict) -> None:
         bench.main([f"studies={first},{second}"])
 
 
-def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is(trained_checkpoint):
+def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is(trained_checkpoint, tmp_path,
+                                                                                   monkeypatch):
     from dataclasses import replace
 
     from omegaconf import OmegaConf
@@ -327,15 +328,28 @@ def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is
         assert min(r["tracking"]) >= 0.0 and "/" in r["surface"]
     summary = bench.surface_summary(rows, labelled.commands)
     assert sum(e["decisions"] for e in summary.values()) == 4
-    for e in summary.values():
+    for surface, e in summary.items():
         assert sum(e["label_best"].values()) == pytest.approx(1.0) and 0.0 <= e["agreement"] <= 1.0
-        assert len(e["tracking"]) == len(labelled.commands)
+        assert len(e["tracking"]) == len(e["mean_label"]) == len(e["mean_predicted"]) == len(labelled.commands)
+        assert list(e["mean_label"].values())[nominal] == 0.0  # each label is against the nominal's
+        assert e["commanded_alpha"] == pytest.approx(np.mean([r["alpha"] for r in rows if r["surface"] == surface]))
     # labels over a longer look-ahead: the same commands held for 3 decisions, beside the same prediction
     longer = bench.LabelledCart(CartPolicy(model, "cart"), build_library(replace(tss, seq_len=3)))
     assert run_trial(cfg, library, longer, course_seeds(7, cfg.difficulty), 2)["alpha_profile"] == \
         plain["alpha_profile"][:2]
     assert longer.commands == labelled.commands and longer.rows[0]["predicted"] == labelled.rows[0]["predicted"]
     assert longer.rows[0]["label"] != labelled.rows[0]["label"]
+    # two courses: a run each, the summary pooled over their decisions, each tagged with its course
+    monkeypatch.setattr(sys.modules["evaluation_bench"], "RESULTS", tmp_path)
+    out = bench.main([f"ckpt={trained_checkpoint}", *SMALL, "terrain.start_length=0.6", "seed=7,8", "decisions=2",
+                      "result=along"])
+    assert [r["seed"] for r in out["runs"]] == [7, 8] and all(r["decisions"] == 2 for r in out["runs"])
+    stored = json.loads((tmp_path / "along.json").read_text())
+    assert [d["seed"] for d in stored["decisions"]] == [7, 7, 8, 8] and stored["seeds"] == [7, 8]
+    assert [d["alpha"] for d in stored["decisions"][:2]] == pytest.approx(plain["alpha_profile"][:2])  # course 7 again
+    assert sum(e["decisions"] for e in out["surfaces"].values()) == 4
+    with pytest.raises(ConfigError, match="seed: one or more, comma-separated"):
+        bench.main([f"ckpt={trained_checkpoint}", "seed=7,x"])
 
 
 def test_the_paradox_study_drives_the_first_courses_or_the_chosen_ones():
