@@ -90,3 +90,12 @@ def test_trials_driven_with_a_rule_resume_once_it_is_stored(tmp_path):
     result = _evaluate(tmp_path, f"ckpt={ckpt}")
     assert result.returncode == 0, result.stderr[-3000:]
     assert len((tmp_path / "eval" / "trials.jsonl").read_text().splitlines()) == 2
+
+
+def test_a_rule_stored_in_this_process_is_the_one_its_next_trials_run(tmp_path):
+    from cart.eval.checkpoints import load_checkpoint
+
+    ckpt = str(_saved_model(tmp_path / "model.pt"))
+    assert load_checkpoint(ckpt).margin == 0.0 and load_checkpoint(ckpt) is load_checkpoint(ckpt)  # one load
+    set_selection(ckpt, {"margin": 0.5, "hold": True})  # as train.py stores the margin before its final evaluation
+    assert load_checkpoint(ckpt).margin == 0.5 and load_checkpoint(ckpt).hold
