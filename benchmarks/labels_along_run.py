@@ -3,10 +3,10 @@
 
 At each decision, before CART's command is applied, the K-branch labeller rolls every candidate out
 from the true state (the oracle's view); the file keeps, per constant command, its labelled cost
-minus the nominal's beside CART's predicted advantage, and the tracking term of each. It tells a
-command CART holds because its model is wrong there (the labels prefer another) from one the labels
-themselves prefer (then the cost, e.g. its horizon, is what to change). Writes
-benchmarks/results/labels_along_run.json.
+minus the nominal's beside CART's predicted advantage, whether it fell beside the predicted fall
+probability, and the tracking term of each. It tells a command CART holds because its model is
+wrong there (the labels prefer another) from one the labels themselves prefer (then the cost, e.g.
+its horizon, is what to change). Writes benchmarks/results/labels_along_run.json.
 
     python benchmarks/labels_along_run.py ckpt=CART.pt [seed=N[,N...]] [decisions=N] [label_seq_len=N]
         [result=STEM] [study overrides ...]
@@ -27,6 +27,7 @@ from collections import Counter
 from dataclasses import replace
 
 import numpy as np
+import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -65,8 +66,11 @@ class LabelledCart:
         out, nominal = self.policy.last_outputs, self.labels.nominal_index
         self.rows.append({"alpha": alpha, "dh": dh,
                           "label": [float(labels.costs[i] - labels.costs[nominal]) for i in self.constants],
+                          "label_fell": [bool(labels.fell[i]) for i in self.constants],
                           "predicted": ([float(out["advantage"][0, i]) for i in self.predicted_as]
                                         if "advantage" in out else None),
+                          "predicted_fall": ([float(torch.sigmoid(out["fall_logit"][0, i])) for i in self.predicted_as]
+                                             if "fall_logit" in out else None),
                           "tracking": [float(labels.terms[i][TRACK]) for i in self.constants]})
         return alpha, dh, k
 
@@ -78,8 +82,9 @@ def with_surfaces(rows: list[dict], trial: dict) -> list[dict]:
 
 def surface_summary(rows: list[dict], commands: list[list[float]]) -> dict:
     """Per surface: CART's mean applied alpha; how often the labels' and the prediction's cheapest
-    constant command is each one, and how often they agree; each command's mean label, prediction
-    (J against the nominal's) and tracking term."""
+    constant command is each one, and how often they agree; each command's mean label and predicted
+    advantage (J against the nominal's), its labels' fall rate and mean predicted fall probability,
+    and its tracking term."""
     out = {}
     name = [f"{a:.2f},{dh:+.2f}" for a, dh in commands]
 
@@ -92,7 +97,10 @@ def surface_summary(rows: list[dict], commands: list[list[float]]) -> dict:
         entry = {"decisions": len(mine), "commanded_alpha": float(np.mean([r["alpha"] for r in mine])),
                  "label_best": {name[i]: n / len(mine) for i, n in sorted(Counter(label_best).items())},
                  "mean_label": per_command([r["label"] for r in mine]),
+                 "label_fall_rate": per_command([r["label_fell"] for r in mine]),
                  "tracking": per_command([r["tracking"] for r in mine])}
+        if mine[0]["predicted_fall"] is not None:
+            entry["mean_predicted_fall"] = per_command([r["predicted_fall"] for r in mine])
         if mine[0]["predicted"] is not None:
             predicted_best = [int(np.argmin(r["predicted"])) for r in mine]
             entry["predicted_best"] = {name[i]: n / len(mine) for i, n in sorted(Counter(predicted_best).items())}

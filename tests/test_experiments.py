@@ -325,6 +325,7 @@ def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is
     rows = bench.with_surfaces(labelled.rows, row)
     for r in rows:
         assert r["label"][nominal] == 0.0 and len(r["predicted"]) == len(r["tracking"]) == len(labelled.commands)
+        assert len(r["label_fell"]) == len(r["predicted_fall"]) == len(labelled.commands)
         assert min(r["tracking"]) >= 0.0 and "/" in r["surface"]
     summary = bench.surface_summary(rows, labelled.commands)
     assert sum(e["decisions"] for e in summary.values()) == 4
@@ -332,6 +333,7 @@ def test_labels_along_a_run_sit_beside_the_prediction_and_leave_the_run_as_it_is
         assert sum(e["label_best"].values()) == pytest.approx(1.0) and 0.0 <= e["agreement"] <= 1.0
         assert len(e["tracking"]) == len(e["mean_label"]) == len(e["mean_predicted"]) == len(labelled.commands)
         assert list(e["mean_label"].values())[nominal] == 0.0  # each label is against the nominal's
+        assert all(0.0 <= v <= 1.0 for v in [*e["label_fall_rate"].values(), *e["mean_predicted_fall"].values()])
         assert e["commanded_alpha"] == pytest.approx(np.mean([r["alpha"] for r in rows if r["surface"] == surface]))
     # labels over a longer look-ahead: the same commands held for 3 decisions, beside the same prediction
     longer = bench.LabelledCart(CartPolicy(model, "cart"), build_library(replace(tss, seq_len=3)))
