@@ -17,9 +17,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from cart.data.generation import cost_spec
 from cart.errors import ConfigError
+from cart.eval.checkpoints import load_checkpoint
 from cart.eval.eval_config import TrialKey, checkpoint_for, state_noise
-from cart.eval.policies import MODEL_BASED, MODEL_FREE, look_commands, selection_rule
-from cart.modules.model_io import load_model, weights_digest
+from cart.eval.policies import MODEL_BASED, MODEL_FREE, applied_rule, look_commands
+from cart.modules.model_io import weights_digest
 from cart.modules.selection import SelectionRule
 
 TRIALS_FILE = "trials.jsonl"
@@ -79,12 +80,10 @@ def model_digests(cfg: DictConfig) -> dict[str, str]:
     apart from the stored rule) plus the whole decision rule it runs (:func:`rule_key` of ``eval.*``'s
     overrides over the file's own rule). Its trials are reused only for the same, and one driven with
     a rule as an override is the trial of a file that later stores that rule."""
-    overrides = selection_rule(cfg.eval)
     out = {}
     for method in (m for m in cfg.eval.methods if m in MODEL_BASED):
         path = checkpoint_for(cfg, method)
-        model, _ = load_model(path)  # read now, not from a process's cache: the file's rule may have changed
-        out[method] = weights_digest(path) + rule_key(overrides.for_model(model))
+        out[method] = weights_digest(path) + rule_key(applied_rule(load_checkpoint(path), cfg.eval))
     if "robust_oracle" in cfg.eval.methods:  # its trials depend on the noise, the others' do not
         noise, copies = state_noise(cfg)
         out["robust_oracle"] = f"noise:{noise.joint_vel:g},{noise.base_rate:g},{noise.base_vel:g}," \
