@@ -1,8 +1,9 @@
 """On-policy data aggregation (DAgger / AggreVaTe with the K-branch labeller as the expert).
 
-Round r drives the current model (a fraction ``aggregate.explore`` of decisions random) on
-fresh training courses (course stream r, disjoint from the base dataset's), labels every
-state it reaches with all K candidates, writes those samples as a dataset of its own in the
+Round r drives the current model (under ``aggregate.rule``, by default its own training-time
+rule; a fraction ``aggregate.explore`` of decisions random) on fresh training courses (course
+stream r, disjoint from the base dataset's), labels every state it reaches with all K
+candidates, writes those samples as a dataset of its own in the
 usual shard format (config hash, manifest, verified resume), then fine-tunes the model on
 the base dataset plus every round so far. Each round ends with closed-loop trials on the
 validation courses and the offline metrics, logged to every logger with step = round.
@@ -34,31 +35,61 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from cart.data.datamodule import CartDataModule
 from cart.data.generation import fall_window_data, generate
+from cart.eval.policies import CartPolicy
 from cart.eval.runner import run_trials
 from cart.eval.statistics import method_summary
 from cart.modules.model_io import load_model, save_model
-from cart.modules.observation_batch import observation_batch
+from cart.modules.selection import SelectionRule
 
 ROUND_FILE = "round.json"
 _STREAM_BASE = 1_000  # course stream of round r: _STREAM_BASE + r (the base dataset is stream 0)
 
 
-def model_chooser(ckpt: str, explore: float):
-    """The executed-candidate chooser of a round: the model's decision, or with probability
-    ``explore`` a random candidate (built inside each labelling worker from the file)."""
+class _Given:
+    """One data episode as the policy sees it: the observation its collector rendered."""
+
+    def __init__(self) -> None:
+        self.observation: dict = {}
+
+    def observe(self) -> dict:
+        return self.observation
+
+
+def model_chooser(ckpt: str, explore: float, rule: dict | None = None):
+    """:func:`rule_chooser` of the model in ``ckpt`` (built inside each labelling worker from the file)."""
     model, _ = load_model(ckpt)
     if mp.current_process().name != "MainProcess":
         torch.set_num_threads(1)  # one labelling process per core already
+    return rule_chooser(model, explore, rule)
+
+
+def rule_chooser(model, explore: float, rule: dict | None = None):
+    """The executed-candidate chooser of a round: ``model``'s decision under ``rule``
+    (``aggregate.rule``; unset keys: the model's own), or with probability ``explore`` a random
+    candidate. The rule's state (the command applied now, a speed-up's wait) is carried through
+    each episode, as in closed loop, and follows an explored command."""
+    policy = CartPolicy(model, rule=SelectionRule.from_mapping(rule or {}))
+    episode = {"rng": None, "view": _Given()}
 
     def choose(labels, rng: np.random.Generator, k: int, observation: dict | None = None) -> int:
         explore_now = rng.random() < explore  # drawn every decision: the stream never depends on the model
         pick = int(rng.integers(k))
+        if rng is not episode["rng"]:  # every episode has its own behaviour stream: a new one starts the rule afresh
+            episode.update(rng=rng, view=_Given())
+        view = episode["view"]
         if explore_now or observation is None:
+            policy.follow(view, pick)
             return pick
-        with torch.no_grad():
-            return int(model.decide(model.context(observation_batch(observation)))[0])
+        view.observation = observation
+        return policy.choose(view, rng, blind=False)[2]
 
     return choose
+
+
+def round_rule(cfg: DictConfig) -> dict:
+    """``aggregate.rule``'s set keys, as plain numbers (the round's dataset spec records them)."""
+    given = OmegaConf.to_container(cfg.aggregate.get("rule") or {}, resolve=True)
+    return {k: v for k, v in SelectionRule.from_mapping(given).as_dict().items() if v is not None}
 
 
 def weights_sha(path: Path) -> str:
@@ -126,9 +157,11 @@ def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir
             round_cfg.data.update(dir=str(data_dir), num_samples=int(cfg.aggregate.samples), num_jobs=1, job=0)
             if int(cfg.aggregate.fall_window):  # the model's own falls, on the fall-window courses (falls.*)
                 round_cfg.data.update(fall_window_data(cfg, cfg.aggregate.fall_window))
-        behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore)}
+        rule = round_rule(cfg)
+        behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore),
+                     **({"rule": rule} if rule else {})}  # no key without a rule: earlier rounds' hashes stand
         summary = generate(round_cfg, behaviour=functools.partial(model_chooser, str(current),
-                                                                  float(cfg.aggregate.explore)),
+                                                                  float(cfg.aggregate.explore), rule),
                            stream=_STREAM_BASE + r, extra_spec={"aggregation": behaviour})
         directories = [*directories, Path(summary["dir"])]
         model, _ = load_model(current)

@@ -24,6 +24,16 @@ aggregate:  # on-policy data aggregation after training (cart.aggregation); 0 ro
   epochs: 10  # fine-tuning epochs per round, on the base data plus every round so far
   val_trials: 2  # closed-loop trials per method on validation courses after each round (0: none)
   fall_window: 0  # > 0: label only this many decisions up to each of the model's own falls (courses: falls.*)
+  rule:  # the decision rule a round drives the model under (eval's keys, meaning as there); null: the
+    # model's own (the training-time rule). E.g. speedup_after=3 fall_cost=10: the states a rule chosen
+    # on validation reaches, where the model is then driven
+    margin: null
+    hold: null
+    fall_gate: null
+    fall_cost: null
+    speedup_after: null
+    speedup_cost: null
+    max_alpha_step: null
 falls:  # fall-window data beside the base dataset (cart.data.generation.generate_fall_data); 0 samples: off
   samples: 0  # labelled samples from the decisions just before the nominal command falls
   window: 4  # decisions labelled per fall, ending with the one during which it falls

@@ -165,3 +165,44 @@ def test_a_rule_takes_the_models_own_value_wherever_it_leaves_a_key_unset():
     assert rule_key(full) == (":margin=0.02:no_hold:gate=0.3:fall_cost=10:speedup_after=2:speedup_cost=0.02"
                               ":max_alpha_step=0.2")
     assert rule_key(SelectionRule()) == "" and rule_key(SelectionRule(hold=True)) == ":hold"
+
+
+def test_an_aggregation_round_drives_the_rule_through_each_episode_and_its_explored_commands():
+    from cart.aggregation import rule_chooser
+
+    nominal_alpha = float(SEQS[LIBRARY.nominal_index, 0, 0])
+    faster = round(nominal_alpha + 0.2, 2)
+
+    def alphas(choose, rng, n):
+        return [round(float(SEQS[choose(None, rng, len(SEQS), {}), 0, 0]), 2) for _ in range(n)]
+
+    # no exploration: the delay holds 0.6 through one faster choice; a new episode (stream) starts at the nominal
+    choose = rule_chooser(Scripted([0.6, 0.8, 0.8, faster, faster]), 0.0, {"speedup_after": 2})
+    assert alphas(choose, np.random.default_rng(0), 3) == [0.6, 0.6, 0.8]
+    assert alphas(choose, np.random.default_rng(1), 2) == [nominal_alpha, faster]
+    # hold with an unreachable margin keeps the command applied now: the nominal until an explored
+    # random candidate, then that candidate's first command, whatever the model prefers
+    rule = {"hold": True, "margin": 1e9}
+    choose = rule_chooser(Scripted([0.6] * 40), 0.3, rule)
+    seed, n = 3, 40
+    executed = [choose(None, rng := np.random.default_rng(seed), len(SEQS), {})]
+    executed += [choose(None, rng, len(SEQS), {}) for _ in range(n - 1)]
+    stream = np.random.default_rng(seed)  # the chooser's draws: explore, then the random pick, each decision
+    applied, explored = LIBRARY.nominal_index, 0
+    for k in executed:
+        explore_now, pick = stream.random() < 0.3, int(stream.integers(len(SEQS)))
+        if explore_now:
+            explored += 1
+            assert k == pick
+            applied = constant_candidate(SEQS, *SEQS[pick, 0].tolist())
+        else:
+            assert k == applied
+    assert 0 < explored < n
+
+
+def test_a_rounds_rule_is_its_set_keys_and_none_leaves_the_dataset_spec_as_before():
+    from cart.aggregation import round_rule
+
+    assert round_rule(compose("train")) == {}  # no "rule" key: earlier rounds' dataset hashes stand
+    assert round_rule(compose("train", "aggregate.rule.speedup_after=3", "aggregate.rule.fall_cost=10")) == \
+        {"fall_cost": 10.0, "speedup_after": 3}

@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Mapping
+from dataclasses import fields
 
 from omegaconf import DictConfig, OmegaConf
 
+from cart.config.schema import DecisionRuleKeys
 from cart.errors import ConfigError
 
 MAX_SEQ_LEN = 16  # 6.4 s of look-ahead at 0.4 s: every candidate is rolled out this long per sample
@@ -60,6 +63,39 @@ def check_workers(cfg: DictConfig, key: str) -> None:
     cores = os.cpu_count() or 1
     if workers > cores:
         warn(f"{key}={workers} exceeds this machine's {cores} cores: processes will compete, not speed up")
+
+
+RULE_KEYS = tuple(f.name for f in fields(DecisionRuleKeys))
+
+
+def check_decision_rule(values: Mapping, prefix: str) -> None:
+    """The decision-rule keys (``DecisionRuleKeys``) in ``values`` (``eval``, ``aggregate.rule``),
+    named ``prefix.<key>`` in errors; null: the model's own."""
+    if not isinstance(values, Mapping):
+        raise ConfigError(f"{prefix}={values!r}: must be a mapping of decision-rule keys ({', '.join(RULE_KEYS)})")
+
+    def refuse(key: str, what: str) -> None:
+        raise ConfigError(f"{prefix}.{key}={values.get(key)!r}: must be {what} or null (the model's own)")
+
+    def bounded(key: str, lo: float, strict: bool, what: str, whole: bool = False) -> None:
+        value = values.get(key)
+        if value is None:
+            return
+        if isinstance(value, bool) or not isinstance(value, int if whole else (int, float)) or \
+                (value <= lo if strict else value < lo):
+            refuse(key, what)
+
+    bounded("margin", 0.0, False, ">= 0 (J units)")
+    gate = values.get("fall_gate")
+    if gate is not None and (isinstance(gate, bool) or not isinstance(gate, (int, float)) or not 0.0 <= gate < 1.0):
+        raise ConfigError(f"{prefix}.fall_gate={gate!r}: must be a probability in [0, 1) or null (no gate)")
+    bounded("fall_cost", 0.0, False, ">= 0 (J of a predicted fall)")
+    bounded("speedup_after", 1, False, "a whole number of decisions >= 1 (1: a faster command applies at once)",
+            whole=True)
+    bounded("speedup_cost", 0.0, False, ">= 0 (J a faster command must promise)")
+    bounded("max_alpha_step", 0.0, True, "> 0 (the largest change of alpha per decision)")
+    if values.get("hold") is not None and not isinstance(values.get("hold"), bool):
+        refuse("hold", "true or false")
 
 
 def validate_world(cfg: DictConfig) -> None:
@@ -122,6 +158,7 @@ def validate_training(cfg: DictConfig) -> None:
     check_range(cfg, "aggregate.epochs", 1, 10_000, integer=True)
     check_range(cfg, "aggregate.val_trials", 0, 10_000, integer=True)
     check_range(cfg, "aggregate.fall_window", 0, 100, integer=True)
+    check_decision_rule(OmegaConf.select(cfg, "aggregate.rule", default=None) or {}, "aggregate.rule")
     check_range(cfg, "falls.samples", 0, integer=True)
     check_range(cfg, "falls.window", 1, 100, integer=True)
     check_range(cfg, "falls.max_decisions", 1, 10_000, integer=True)

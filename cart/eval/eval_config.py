@@ -9,6 +9,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from cart.config.groups import load_option
+from cart.config.validate import check_decision_rule
 from cart.data.collect import EpisodeSeeds
 from cart.errors import ConfigError
 from cart.eval.checkpoints import load_checkpoint
@@ -102,23 +103,7 @@ def validate_eval(cfg: DictConfig) -> None:
             raise ConfigError(f"eval.noise.{key}={n[key]}: must be >= 0")
     if not 1 <= n.copies <= 32:
         raise ConfigError(f"eval.noise.copies={n.copies}: must be in [1, 32]")
-    if cfg.eval.margin is not None and cfg.eval.margin < 0:
-        raise ConfigError(f"eval.margin={cfg.eval.margin}: must be >= 0 (J units) or null (the checkpoint's)")
-    if cfg.eval.fall_gate is not None and not 0.0 <= cfg.eval.fall_gate < 1.0:
-        raise ConfigError(f"eval.fall_gate={cfg.eval.fall_gate}: must be a probability in [0, 1) or null (no gate)")
-    if cfg.eval.get("fall_cost") is not None and cfg.eval.fall_cost < 0:
-        raise ConfigError(f"eval.fall_cost={cfg.eval.fall_cost}: must be >= 0 (J of a predicted fall) "
-                          "or null (the model's own)")
-    after = cfg.eval.get("speedup_after")
-    if after is not None and (isinstance(after, bool) or not isinstance(after, int) or after < 1):
-        raise ConfigError(f"eval.speedup_after={after}: must be a whole number of decisions >= 1 "
-                          "(1: a faster command applies at once) or null (the model's own)")
-    if cfg.eval.get("speedup_cost") is not None and cfg.eval.speedup_cost < 0:
-        raise ConfigError(f"eval.speedup_cost={cfg.eval.speedup_cost}: must be >= 0 (J a faster command must "
-                          "promise) or null (the model's own)")
-    if cfg.eval.get("max_alpha_step") is not None and cfg.eval.max_alpha_step <= 0:
-        raise ConfigError(f"eval.max_alpha_step={cfg.eval.max_alpha_step}: must be > 0 (the largest change of "
-                          "alpha per decision) or null (the model's own)")
+    check_decision_rule(cfg.eval, "eval")
     look_commands(cfg.eval, cfg.eval.methods)
     if cfg.eval.max_decisions <= 0:
         raise ConfigError(f"eval.max_decisions={cfg.eval.max_decisions}: must be >= 1")

@@ -206,6 +206,14 @@ class CartPolicy:
         self._faster = 0
         return k
 
+    def follow(self, episode: Situation, k: int) -> None:
+        """Library index ``k`` was applied in ``episode`` instead of this policy's choice (an
+        aggregation round's exploration): the rule's state follows the command applied."""
+        self._start(episode)
+        if self.rule.tracks_command:
+            alpha, dh = self.model.sequences[k, 0].tolist()
+            self._current, self._faster = constant_candidate(self.model.sequences, alpha, dh), 0
+
     def choose(self, episode: Situation, rng: np.random.Generator, blind: bool) -> tuple[float, float, int]:
         self._start(episode)
         obs = episode.observe()
