@@ -2,7 +2,8 @@
 
 Round r drives the current model (under ``aggregate.rule``, by default its own training-time
 rule; a fraction ``aggregate.explore`` of decisions random) on fresh training courses (course
-stream r, disjoint from the base dataset's), labels every state it reaches with all K
+stream r, disjoint from the base dataset's; ``aggregate.paradox_rate``: with another share of
+paradox tiles than the terrain's), labels every state it reaches with all K
 candidates, writes those samples as a dataset of its own in the
 usual shard format (config hash, manifest, verified resume), then fine-tunes the model on
 the base dataset plus every round so far. Each round ends with closed-loop trials on the
@@ -137,6 +138,20 @@ def _validation(cfg: DictConfig, ckpt: Path, out_dir: Path) -> dict[str, float]:
             for k in ("success_rate", "angular_rate_var", "cost")}
 
 
+def round_data_config(cfg: DictConfig, data_dir: Path) -> DictConfig:
+    """The config a round labels its samples under: ``aggregate.samples`` into ``data_dir``, on
+    courses with ``aggregate.paradox_rate`` where set (part of the terrain, so of the dataset's
+    hash), fall-window data with ``aggregate.fall_window``."""
+    round_cfg = cfg.copy()
+    with open_dict(round_cfg):
+        round_cfg.data.update(dir=str(data_dir), num_samples=int(cfg.aggregate.samples), num_jobs=1, job=0)
+        if cfg.aggregate.get("paradox_rate") is not None:
+            round_cfg.terrain.paradox_rate = float(cfg.aggregate.paradox_rate)
+        if int(cfg.aggregate.fall_window):  # the model's own falls, on the fall-window courses (falls.*)
+            round_cfg.data.update(fall_window_data(cfg, cfg.aggregate.fall_window))
+    return round_cfg
+
+
 def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir: Path, loggers: list) -> Path:
     """Every round of ``cfg.aggregate`` from the base model (trained on the ``base_data``
     directories); returns the last round's model.pt."""
@@ -152,11 +167,7 @@ def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir
         if (rdir / ROUND_FILE).exists():
             current, directories = rdir / "model.pt", [*directories, data_dir]
             continue
-        round_cfg = cfg.copy()
-        with open_dict(round_cfg):
-            round_cfg.data.update(dir=str(data_dir), num_samples=int(cfg.aggregate.samples), num_jobs=1, job=0)
-            if int(cfg.aggregate.fall_window):  # the model's own falls, on the fall-window courses (falls.*)
-                round_cfg.data.update(fall_window_data(cfg, cfg.aggregate.fall_window))
+        round_cfg = round_data_config(cfg, data_dir)
         rule = round_rule(cfg)
         behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore),
                      **({"rule": rule} if rule else {})}  # no key without a rule: earlier rounds' hashes stand

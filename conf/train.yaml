@@ -24,6 +24,9 @@ aggregate:  # on-policy data aggregation after training (cart.aggregation); 0 ro
   epochs: 10  # fine-tuning epochs per round, on the base data plus every round so far
   val_trials: 2  # closed-loop trials per method on validation courses after each round (0: none)
   fall_window: 0  # > 0: label only this many decisions up to each of the model's own falls (courses: falls.*)
+  # a round's courses with this share of paradox tiles (terrain.paradox_rate's meaning) instead of the
+  # terrain's own, so a round sees appearance and feel disagree more often; null: the terrain's
+  paradox_rate: null
   rule:  # the decision rule a round drives the model under (eval's keys, meaning as there); null: the
     # model's own (the training-time rule). E.g. speedup_after=3 fall_cost=10: the states a rule chosen
     # on validation reaches, where the model is then driven

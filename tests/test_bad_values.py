@@ -37,6 +37,7 @@ def run(module: str, *overrides: str, cwd=ROOT) -> subprocess.CompletedProcess:
     ("cart.train", ["falls.window=0"], "falls.window=0"),
     ("cart.train", ["aggregate.rule.speedup_after=0"], "aggregate.rule.speedup_after=0"),
     ("cart.train", ["aggregate.rule.hold=3"], "aggregate.rule.hold=3"),
+    ("cart.train", ["aggregate.paradox_rate=1.5"], "aggregate.paradox_rate=1.5"),
     ("cart.generate", ["data.fall_window=-1"], "data.fall_window=-1"),
     ("cart.evaluate", ["eval.fall_gate=1.5"], "eval.fall_gate=1.5"),
     ("cart.evaluate", ["eval.fall_cost=-1"], "eval.fall_cost=-1"),

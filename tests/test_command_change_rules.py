@@ -206,3 +206,18 @@ def test_a_rounds_rule_is_its_set_keys_and_none_leaves_the_dataset_spec_as_befor
     assert round_rule(compose("train")) == {}  # no "rule" key: earlier rounds' dataset hashes stand
     assert round_rule(compose("train", "aggregate.rule.speedup_after=3", "aggregate.rule.fall_cost=10")) == \
         {"fall_cost": 10.0, "speedup_after": 3}
+
+
+def test_a_rounds_paradox_rate_replaces_the_terrains_in_its_dataset_spec_alone(tmp_path):
+    from cart.aggregation import round_data_config
+    from cart.data.generation import dataset_spec
+
+    cfg = compose("train", "experiment=go2_drift_track3", "terrain.paradox_rate=0.1")
+    plain, richer = (round_data_config(c, tmp_path) for c in (cfg, compose(
+        "train", "experiment=go2_drift_track3", "terrain.paradox_rate=0.1", "aggregate.paradox_rate=0.4")))
+    assert plain.terrain.paradox_rate == 0.1 and richer.terrain.paradox_rate == 0.4
+    assert cfg.terrain.paradox_rate == 0.1  # the run's own terrain (its base dataset, its validation) is untouched
+    library = build_library(OmegaConf.to_object(cfg.tss))
+    spec_plain, spec_richer = dataset_spec(plain, library), dataset_spec(richer, library)
+    assert spec_plain != spec_richer
+    assert {k for k in spec_plain if spec_plain[k] != spec_richer[k]} == {"terrain"}

@@ -158,6 +158,8 @@ def validate_training(cfg: DictConfig) -> None:
     check_range(cfg, "aggregate.epochs", 1, 10_000, integer=True)
     check_range(cfg, "aggregate.val_trials", 0, 10_000, integer=True)
     check_range(cfg, "aggregate.fall_window", 0, 100, integer=True)
+    if OmegaConf.select(cfg, "aggregate.paradox_rate", default=None) is not None:
+        check_range(cfg, "aggregate.paradox_rate", 0.0, 1.0)
     check_decision_rule(OmegaConf.select(cfg, "aggregate.rule", default=None) or {}, "aggregate.rule")
     check_range(cfg, "falls.samples", 0, integer=True)
     check_range(cfg, "falls.window", 1, 100, integer=True)
