@@ -3,11 +3,11 @@
 Round r drives the current model (under ``aggregate.rule``, by default its own training-time
 rule; a fraction ``aggregate.explore`` of decisions random) on fresh training courses (course
 stream r, disjoint from the base dataset's; ``aggregate.paradox_rate``: with another share of
-paradox tiles than the terrain's), labels every state it reaches with all K
-candidates, writes those samples as a dataset of its own in the
-usual shard format (config hash, manifest, verified resume), then fine-tunes the model on
-the base dataset plus every round so far. Each round ends with closed-loop trials on the
-validation courses and the offline metrics, logged to every logger with step = round.
+paradox tiles than the terrain's), labels every state it reaches with all K candidates, writes
+those samples as a dataset of its own in the usual shard format (config hash, manifest,
+verified resume), then fine-tunes the model on the base dataset plus every round so far.
+Each round ends with closed-loop trials on the validation courses and the offline metrics,
+logged to every logger with step = round.
 
 With ``aggregate.fall_window`` > 0 a round labels only the decisions just before the model's
 own falls (fall-window data, :func:`cart.data.collect.run_fall_window`), on courses drawn as
@@ -161,6 +161,7 @@ def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir
         first.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(base_model, first)
     current, directories = first, list(base_data)
+    rule = round_rule(cfg)
     for r in range(1, int(cfg.aggregate.rounds) + 1):
         rdir = root / f"round_{r:02d}"
         data_dir = rdir / "data"
@@ -168,7 +169,6 @@ def run_rounds(cfg: DictConfig, base_model: Path, base_data: list[Path], run_dir
             current, directories = rdir / "model.pt", [*directories, data_dir]
             continue
         round_cfg = round_data_config(cfg, data_dir)
-        rule = round_rule(cfg)
         behaviour = {"round": r, "model_weights_sha256": weights_sha(current), "explore": float(cfg.aggregate.explore),
                      **({"rule": rule} if rule else {})}  # no key without a rule: earlier rounds' hashes stand
         summary = generate(round_cfg, behaviour=functools.partial(model_chooser, str(current),
